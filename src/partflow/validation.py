@@ -1,0 +1,87 @@
+"""Argument checks shared by the public entry points.
+
+Each helper raises :class:`partflow.errors.InvalidArgumentError` with a message naming the
+argument, its value and the allowed range, so no NumPy traceback or silent NaN reaches a user.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from partflow.errors import InvalidArgumentError
+
+
+def _short(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def check_integer(name: str, value: object, *, minimum: int | None = None,
+                  maximum: int | None = None) -> int:
+    """Return ``value`` as an ``int`` after checking ``minimum <= value <= maximum``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InvalidArgumentError(f"{name} must be an integer, got {_short(value)}")
+    ivalue = int(value)
+    if (minimum is not None and ivalue < minimum) or (maximum is not None and ivalue > maximum):
+        low = "-inf" if minimum is None else str(minimum)
+        high = "inf" if maximum is None else str(maximum)
+        raise InvalidArgumentError(f"{name} = {ivalue} is outside the allowed range [{low}, {high}]")
+    return ivalue
+
+
+def check_real(name: str, value: object, *, low: float | None = None, high: float | None = None,
+               low_open: bool = False, high_open: bool = False) -> float:
+    """Return ``value`` as a finite ``float`` inside the interval given by ``low`` and ``high``.
+
+    ``low_open``/``high_open`` make the corresponding end of the interval exclusive.
+    """
+    try:
+        fvalue = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise InvalidArgumentError(f"{name} must be a real number, got {_short(value)}") from None
+    if not math.isfinite(fvalue):
+        raise InvalidArgumentError(f"{name} must be finite, got {fvalue}")
+    bad_low = low is not None and (fvalue <= low if low_open else fvalue < low)
+    bad_high = high is not None and (fvalue >= high if high_open else fvalue > high)
+    if bad_low or bad_high:
+        left = "(" if low_open else "["
+        right = ")" if high_open else "]"
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        raise InvalidArgumentError(f"{name} = {fvalue:g} is outside the allowed range {left}{lo}, {hi}{right}")
+    return fvalue
+
+
+def check_choice(name: str, value: object, choices: Sequence[str]) -> str:
+    """Return ``value`` if it is one of ``choices``."""
+    if value not in choices:
+        raise InvalidArgumentError(f"{name} = {_short(value)} is not one of {', '.join(map(repr, choices))}")
+    return str(value)
+
+
+def check_finite_array(name: str, value: object, *, ndim: int | None = None,
+                       shape: tuple[int | None, ...] | None = None,
+                       dtype: type = np.float64) -> np.ndarray:
+    """Return ``value`` as a C-contiguous array of ``dtype`` after checking shape and finiteness.
+
+    ``shape`` entries that are ``None`` match any length.
+    """
+    try:
+        array = np.ascontiguousarray(value, dtype=dtype)
+    except (TypeError, ValueError):
+        raise InvalidArgumentError(f"{name} must be an array of real numbers, got {_short(value)}") from None
+    if ndim is not None and array.ndim != ndim:
+        raise InvalidArgumentError(f"{name} must have {ndim} dimension(s), got shape {array.shape}")
+    if shape is not None:
+        if array.ndim != len(shape) or any(s is not None and s != a for s, a in zip(shape, array.shape, strict=True)):
+            wanted = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
+            raise InvalidArgumentError(f"{name} has shape {array.shape}, expected {wanted}")
+    if array.size and not np.all(np.isfinite(array)):
+        bad = np.flatnonzero(~np.isfinite(array.ravel()))
+        raise InvalidArgumentError(
+            f"{name} must be finite: {bad.size} non-finite entr{'y' if bad.size == 1 else 'ies'}, "
+            f"first at flat index {int(bad[0])} (value {array.ravel()[bad[0]]})")
+    return array
