@@ -1,0 +1,1 @@
+"""Numba kernels of the characteristic particle method (hot loops only; no argument checks)."""

@@ -1,0 +1,234 @@
+"""Hyperbolic systems in characteristic form for the CPM (seed slides "Governing Equations (2)"
+to "Characteristic Analyses (3)" and "Shock Particle (1)").
+
+A system with ``m`` families exposes its Riemann invariants ``W`` (row ``k`` belongs to
+family ``k``, ordered by increasing speed), the speeds ``lambda_k(W)``, the source along the
+path, the conservation form ``U_t + F(U)_x = S`` (for shock particles and the finite-volume
+schemes) and the middle state of a Riemann problem (to split an initial discontinuity). A new
+system is a subclass that fills these in; :func:`solve_shock` works for any ``m``.
+
+The two 2x2 systems share the seed's invariants ``w- = (h - v)/2`` (row 0) and
+``w+ = (h + v)/2`` (row 1), so ``h = w+ + w-``, ``v = w+ - w-``, and the friction source
+``(0, -lambda v)`` integrated along a path with the other invariant frozen gives the seed's
+update ``w+^{n+1} = (w+^n - w-^n) e^{-lambda dt/2} + w-^n`` (and the mirror for ``w-``).
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+from partflow.errors import PartflowError
+from partflow.exact.isothermal import isothermal_riemann
+from partflow.validation import check_real
+
+
+class CharacteristicSystem(ABC):
+    """Interface of a system the CPM and the finite-volume schemes can solve."""
+
+    families: int = 2
+    name: str = "system"
+
+    @abstractmethod
+    def invariants(self, h: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Riemann invariants ``W`` (shape ``(m, N)``) of the primitive state."""
+
+    @abstractmethod
+    def primitive(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(h, v)`` from the invariants."""
+
+    @abstractmethod
+    def speeds(self, w: np.ndarray) -> np.ndarray:
+        """Characteristic speeds ``lambda_k`` (shape ``(m, N)``)."""
+
+    @abstractmethod
+    def relax(self, family: int, own: np.ndarray, others: np.ndarray, dt: float) -> np.ndarray:
+        """Own invariant after ``dt`` along a path of ``family`` with the source (``others``: ``W``)."""
+
+    @abstractmethod
+    def conservative(self, h: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Conserved variables ``U``."""
+
+    @abstractmethod
+    def primitive_from_conservative(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(h, v)`` from ``U``."""
+
+    @abstractmethod
+    def flux(self, u: np.ndarray) -> np.ndarray:
+        """Flux ``F(U)``."""
+
+    @abstractmethod
+    def source(self, u: np.ndarray) -> np.ndarray:
+        """Source of the conservation form."""
+
+    @abstractmethod
+    def upwind_flux(self, u_left: np.ndarray, u_right: np.ndarray) -> np.ndarray:
+        """First-order upwind (Roe) numerical flux between cell states."""
+
+    @abstractmethod
+    def riemann_middle(self, h_left: float, v_left: float, h_right: float,
+                       v_right: float) -> list[tuple[float, float]]:
+        """States between the waves of a Riemann problem: ``m - 1`` ``(h, v)`` pairs."""
+
+
+class WaterHammerSystem(CharacteristicSystem):
+    """Common part of the seed's systems: ``w+- = (h +- v)/2`` and friction ``lambda``."""
+
+    def __init__(self, friction: float = 0.0) -> None:
+        self.friction = check_real("friction", friction, low=0.0)
+
+    def invariants(self, h: np.ndarray, v: np.ndarray) -> np.ndarray:
+        h = np.asarray(h, dtype=float)
+        v = np.asarray(v, dtype=float)
+        return np.array([0.5 * (h - v), 0.5 * (h + v)])
+
+    def primitive(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return w[1] + w[0], w[1] - w[0]
+
+    def relax(self, family: int, own: np.ndarray, others: np.ndarray, dt: float) -> np.ndarray:
+        other = others[1 - family]
+        return (own - other) * math.exp(-0.5 * self.friction * dt) + other
+
+
+class IsothermalSystem(WaterHammerSystem):
+    """Seed "Governing Equations (2)": ``h_t + v h_x + v_x = 0``, ``v_t + v v_x + h_x = -lambda v``;
+    speeds ``v -+ 1``; ``U = (e^h, e^h v)``, ``F = (e^h v, e^h v^2 + e^h)``, ``S = (0, -lambda e^h v)``."""
+
+    name = "isothermal"
+
+    def speeds(self, w: np.ndarray) -> np.ndarray:
+        v = w[1] - w[0]
+        return np.array([v - 1.0, v + 1.0])
+
+    def conservative(self, h: np.ndarray, v: np.ndarray) -> np.ndarray:
+        rho = np.exp(h)
+        return np.array([rho, rho * v])
+
+    def primitive_from_conservative(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return np.log(u[0]), u[1] / u[0]
+
+    def flux(self, u: np.ndarray) -> np.ndarray:
+        return np.array([u[1], u[1] * u[1] / u[0] + u[0]])
+
+    def source(self, u: np.ndarray) -> np.ndarray:
+        return np.array([np.zeros_like(u[0]), -self.friction * u[1]])
+
+    def upwind_flux(self, u_left: np.ndarray, u_right: np.ndarray) -> np.ndarray:
+        """Roe flux with Roe-averaged ``v^ = (sqrt(rho_L) v_L + sqrt(rho_R) v_R)/(sqrt(rho_L) + sqrt(rho_R))``,
+        eigenvalues ``v^ -+ 1``, eigenvectors ``(1, v^ -+ 1)`` and Harten's entropy fix."""
+        sl, sr = np.sqrt(u_left[0]), np.sqrt(u_right[0])
+        vl, vr = u_left[1] / u_left[0], u_right[1] / u_right[0]
+        vhat = (sl * vl + sr * vr) / (sl + sr)
+        d = u_right - u_left
+        alpha2 = 0.5 * (d[1] - (vhat - 1.0) * d[0])
+        alpha1 = d[0] - alpha2
+        out = 0.5 * (self.flux(u_left) + self.flux(u_right))
+        for alpha, lam, lam_l, lam_r in ((alpha1, vhat - 1.0, vl - 1.0, vr - 1.0),
+                                         (alpha2, vhat + 1.0, vl + 1.0, vr + 1.0)):
+            delta = np.maximum(0.0, np.maximum(lam - lam_l, lam_r - lam))
+            a = np.abs(lam)
+            a = np.where(a < delta, 0.5 * (lam * lam + delta * delta) / np.where(delta > 0, delta, 1.0), a)
+            out[0] -= 0.5 * a * alpha
+            out[1] -= 0.5 * a * alpha * lam
+        return out
+
+    def riemann_middle(self, h_left: float, v_left: float, h_right: float,
+                       v_right: float) -> list[tuple[float, float]]:
+        solution = isothermal_riemann(h_left, v_left, h_right, v_right)
+        return [(solution.h_star, solution.v_star)]
+
+
+class LinearAcousticSystem(WaterHammerSystem):
+    """Linear water hammer (seed system with ``|v| << 1``): ``h_t + v_x = 0``, ``v_t + h_x = -lambda v``;
+    speeds ``-+1``; ``U = (h, v)``, ``F = (v, h)``. Both families are linearly degenerate, so a jump
+    travels as a coincident particle pair and never forms a shock particle."""
+
+    name = "linear-acoustic"
+
+    def speeds(self, w: np.ndarray) -> np.ndarray:
+        return np.array([-np.ones_like(w[0]), np.ones_like(w[1])])
+
+    def conservative(self, h: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return np.array([np.asarray(h, dtype=float), np.asarray(v, dtype=float)])
+
+    def primitive_from_conservative(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return u[0], u[1]
+
+    def flux(self, u: np.ndarray) -> np.ndarray:
+        return np.array([u[1], u[0]])
+
+    def source(self, u: np.ndarray) -> np.ndarray:
+        return np.array([np.zeros_like(u[0]), -self.friction * u[1]])
+
+    def upwind_flux(self, u_left: np.ndarray, u_right: np.ndarray) -> np.ndarray:
+        """Exact upwinding ``F = (F_L + F_R)/2 - |A| (U_R - U_L)/2`` with ``|A| = I``."""
+        return 0.5 * (self.flux(u_left) + self.flux(u_right)) - 0.5 * (u_right - u_left)
+
+    def riemann_middle(self, h_left: float, v_left: float, h_right: float,
+                       v_right: float) -> list[tuple[float, float]]:
+        wp = 0.5 * (h_left + v_left)
+        wm = 0.5 * (h_right - v_right)
+        return [(wp + wm, wp - wm)]
+
+
+def rankine_hugoniot_residual(system: CharacteristicSystem, w_left: np.ndarray, w_right: np.ndarray,
+                              sigma: float) -> np.ndarray:
+    """``sigma (U_L - U_R) - (F(U_L) - F(U_R))`` (seed "Shock Particle (1)")."""
+    ul = system.conservative(*system.primitive(w_left))
+    ur = system.conservative(*system.primitive(w_right))
+    return sigma * (ul - ur) - (system.flux(ul) - system.flux(ur))
+
+
+def solve_shock(system: CharacteristicSystem, family: int, w_left: np.ndarray, w_right: np.ndarray,
+                sigma_guess: float, *, iterations: int = 30) -> tuple[np.ndarray, np.ndarray, float]:
+    """States and speed of a ``family``-shock from its incoming invariants.
+
+    By Lax's condition the invariants of families ``j >= family`` on the left and ``j <= family``
+    on the right run into the shock and are known; those of ``j < family`` on the left and
+    ``j > family`` on the right leave it. The ``m - 1`` outgoing values and ``sigma`` solve the
+    ``m`` Rankine-Hugoniot equations by Newton's method (finite-difference Jacobian), to
+    round-off. Returns ``(w_left, w_right, sigma)``.
+    """
+    m = system.families
+    wl = np.array(w_left, dtype=float)
+    wr = np.array(w_right, dtype=float)
+    unknown = [("L", j) for j in range(family)] + [("R", j) for j in range(family + 1, m)]
+
+    def assemble(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        left, right = wl.copy(), wr.copy()
+        for (side, j), value in zip(unknown, z[:-1], strict=True):
+            (left if side == "L" else right)[j] = value
+        return left, right
+
+    z = np.array([(wr if side == "L" else wl)[j] for side, j in unknown] + [sigma_guess])
+    for _ in range(iterations):
+        left, right = assemble(z)
+        residual = rankine_hugoniot_residual(system, left[:, None], right[:, None], z[-1])[:, 0]
+        scale = 1.0 + np.max(np.abs(z))
+        if np.max(np.abs(residual)) <= 4e-16 * scale * (1.0 + np.max(np.abs(system.flux(
+                system.conservative(*system.primitive(left[:, None])))))):
+            break
+        jac = np.empty((m, m))
+        for c in range(m):
+            step = 1e-7 * (1.0 + abs(z[c]))
+            zp = z.copy()
+            zp[c] += step
+            lp, rp = assemble(zp)
+            jac[:, c] = (rankine_hugoniot_residual(system, lp[:, None], rp[:, None], zp[-1])[:, 0]
+                         - residual) / step
+        try:
+            z = z - np.linalg.solve(jac, residual)
+        except np.linalg.LinAlgError:
+            raise PartflowError(f"singular Rankine-Hugoniot Jacobian for a {family}-shock") from None
+    left, right = assemble(z)
+    return left, right, float(z[-1])
+
+
+def satisfies_lax(system: CharacteristicSystem, family: int, w_left: np.ndarray, w_right: np.ndarray,
+                  sigma: float) -> bool:
+    """Lax entropy condition ``lambda_k(L) > sigma > lambda_k(R)`` for a ``k = family`` shock."""
+    lam_l = system.speeds(np.asarray(w_left, dtype=float)[:, None])[family, 0]
+    lam_r = system.speeds(np.asarray(w_right, dtype=float)[:, None])[family, 0]
+    return bool(lam_l > sigma > lam_r)

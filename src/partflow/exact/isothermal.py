@@ -1,0 +1,112 @@
+"""Exact Riemann solver of the isothermal system in the seed's variables.
+
+Seed "Governing Equations (2)" with ``lambda = 0``: ``h_t + v h_x + v_x = 0``,
+``v_t + v v_x + h_x = 0``; conservation form (seed "Shock Particle (1)")
+``U = (e^h, e^h v)``, ``F = (e^h v, e^h v^2 + e^h)`` (isothermal gas, ``rho = e^h``, sound speed 1).
+Across a 1-wave ``h + v`` is constant (rarefaction) or ``v_L - v_* = 2 sinh((h_* - h_L)/2)``
+(shock, ``h_* > h_L``, speed ``v_L - e^{(h_* - h_L)/2}``); across a 2-wave ``h - v`` is constant
+or ``v_* - v_R = 2 sinh((h_* - h_R)/2)`` (shock, speed ``v_R + e^{(h_* - h_R)/2}``). These follow
+from the Rankine-Hugoniot relation with mass flux ``m^2 = rho_L rho_R``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from partflow.validation import check_finite_array, check_real
+
+
+def _velocity_after_1_wave(h: float, h_left: float, v_left: float) -> float:
+    if h > h_left:
+        return v_left - 2.0 * math.sinh(0.5 * (h - h_left))
+    return v_left - (h - h_left)
+
+
+def _velocity_before_2_wave(h: float, h_right: float, v_right: float) -> float:
+    if h > h_right:
+        return v_right + 2.0 * math.sinh(0.5 * (h - h_right))
+    return v_right + (h - h_right)
+
+
+@dataclass(frozen=True)
+class IsothermalRiemannSolution:
+    """The self-similar solution; ``sample(x, t)`` returns ``(h, v)``."""
+
+    h_left: float
+    v_left: float
+    h_right: float
+    v_right: float
+    h_star: float
+    v_star: float
+    x0: float
+
+    @property
+    def wave_kinds(self) -> tuple[str, str]:
+        """``("shock" | "rarefaction")`` of the 1-wave and the 2-wave."""
+        return ("shock" if self.h_star > self.h_left else "rarefaction",
+                "shock" if self.h_star > self.h_right else "rarefaction")
+
+    @property
+    def shock_speeds(self) -> tuple[float | None, float | None]:
+        """Speeds of the 1- and 2-shock (``None`` for a rarefaction)."""
+        kinds = self.wave_kinds
+        s1 = self.v_left - math.exp(0.5 * (self.h_star - self.h_left)) if kinds[0] == "shock" else None
+        s2 = self.v_right + math.exp(0.5 * (self.h_star - self.h_right)) if kinds[1] == "shock" else None
+        return s1, s2
+
+    def sample(self, x: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(h, v)`` at positions ``x`` and time ``t > 0``."""
+        xq = check_finite_array("x", x, ndim=1)
+        t = check_real("t", t, low=0.0, low_open=True)
+        xi = (xq - self.x0) / t
+        h = np.full_like(xi, self.h_star)
+        v = np.full_like(xi, self.v_star)
+        s1, s2 = self.shock_speeds
+        if s1 is not None:
+            left = xi < s1
+        else:
+            head, tail = self.v_left - 1.0, self.v_star - 1.0
+            left = xi < head
+            fan = (xi >= head) & (xi < tail)
+            v = np.where(fan, xi + 1.0, v)
+            h = np.where(fan, self.h_left + self.v_left - (xi + 1.0), h)
+        if s2 is not None:
+            right = xi >= s2
+        else:
+            tail, head = self.v_star + 1.0, self.v_right + 1.0
+            right = xi > head
+            fan = (xi > tail) & (xi <= head)
+            v = np.where(fan, xi - 1.0, v)
+            h = np.where(fan, self.h_right - self.v_right + (xi - 1.0), h)
+        h = np.where(left, self.h_left, np.where(right, self.h_right, h))
+        v = np.where(left, self.v_left, np.where(right, self.v_right, v))
+        return h, v
+
+
+def isothermal_riemann(h_left: float, v_left: float, h_right: float, v_right: float,
+                       x0: float = 0.0) -> IsothermalRiemannSolution:
+    """Solve the Riemann problem ``(h_L, v_L) | (h_R, v_R)`` at ``x0`` for any finite states.
+
+    The middle head ``h_*`` is the root of ``phi_1(h) = phi_2(h)`` (``phi_1`` decreasing,
+    ``phi_2`` increasing, so the root is unique), found by Brent's method to round-off.
+    """
+    hl = check_real("h_left", h_left)
+    vl = check_real("v_left", v_left)
+    hr = check_real("h_right", h_right)
+    vr = check_real("v_right", v_right)
+    x0 = check_real("x0", x0)
+
+    def gap(h: float) -> float:
+        return _velocity_after_1_wave(h, hl, vl) - _velocity_before_2_wave(h, hr, vr)
+
+    lo = min(hl, hr, 0.5 * (vl - vr + hl + hr)) - 1.0
+    hi = max(hl, hr) + 1.0
+    while gap(hi) > 0.0:
+        hi += 2.0 * (hi - lo)
+    h_star = brentq(gap, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=500)
+    v_star = _velocity_after_1_wave(h_star, hl, vl)
+    return IsothermalRiemannSolution(hl, vl, hr, vr, float(h_star), float(v_star), x0)

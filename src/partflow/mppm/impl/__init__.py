@@ -1,0 +1,1 @@
+"""Numba kernels of MPPM (particle-to-point interpolation, bilinear pressure gradient)."""

@@ -1,0 +1,103 @@
+"""Cartesian pressure mesh of MPPM (seed slides "Pressure mesh" and "Pressure equation").
+
+Pressure lives at cell centres; the normal velocities ``u_e`` and ``v_n`` live on the cell faces
+(a staggered MAC layout). ``blocked`` marks solid cells (the backward-facing step needs them):
+a face is *open* when both cells beside it are fluid; every other face, and every face on the
+outer box, carries the wall's velocity and no pressure correction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from partflow.errors import InvalidArgumentError
+from partflow.validation import check_finite_array, check_integer
+
+MIN_CELLS = 4
+
+
+@dataclass(frozen=True)
+class PressureMesh:
+    """Uniform ``nx`` x ``ny`` cell-centred mesh on ``[lower, upper]``.
+
+    Array conventions: cell arrays have shape ``(nx, ny)`` (index ``[i, j]`` = x, y);
+    x-face arrays ``(nx + 1, ny)``; y-face arrays ``(nx, ny + 1)``.
+    """
+
+    nx: int
+    ny: int
+    lower: tuple[float, float] = (0.0, 0.0)
+    upper: tuple[float, float] = (1.0, 1.0)
+    blocked: np.ndarray | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        check_integer("nx", self.nx, minimum=MIN_CELLS)
+        check_integer("ny", self.ny, minimum=MIN_CELLS)
+        lo = check_finite_array("lower", self.lower, shape=(2,))
+        hi = check_finite_array("upper", self.upper, shape=(2,))
+        if np.any(hi <= lo):
+            raise InvalidArgumentError(f"upper = {tuple(hi)} must exceed lower = {tuple(lo)} in every direction")
+        object.__setattr__(self, "lower", (float(lo[0]), float(lo[1])))
+        object.__setattr__(self, "upper", (float(hi[0]), float(hi[1])))
+        if self.blocked is not None:
+            mask = np.asarray(self.blocked, dtype=bool)
+            if mask.shape != (self.nx, self.ny):
+                raise InvalidArgumentError(f"blocked has shape {mask.shape}, expected ({self.nx}, {self.ny})")
+            if mask.all():
+                raise InvalidArgumentError("blocked marks every cell solid; at least one fluid cell is needed")
+            object.__setattr__(self, "blocked", mask if mask.any() else None)
+
+    @property
+    def dx(self) -> float:
+        return (self.upper[0] - self.lower[0]) / self.nx
+
+    @property
+    def dy(self) -> float:
+        return (self.upper[1] - self.lower[1]) / self.ny
+
+    @property
+    def fluid(self) -> np.ndarray:
+        """``(nx, ny)`` bool: True for fluid cells."""
+        if self.blocked is None:
+            return np.ones((self.nx, self.ny), dtype=bool)
+        return ~self.blocked
+
+    def x_faces(self) -> np.ndarray:
+        """x coordinates of the cell edges, ``nx + 1`` values."""
+        return np.linspace(self.lower[0], self.upper[0], self.nx + 1)
+
+    def y_faces(self) -> np.ndarray:
+        """y coordinates of the cell edges, ``ny + 1`` values."""
+        return np.linspace(self.lower[1], self.upper[1], self.ny + 1)
+
+    def x_centres(self) -> np.ndarray:
+        return self.lower[0] + (np.arange(self.nx) + 0.5) * self.dx
+
+    def y_centres(self) -> np.ndarray:
+        return self.lower[1] + (np.arange(self.ny) + 0.5) * self.dy
+
+    def open_x_faces(self) -> np.ndarray:
+        """``(nx + 1, ny)`` bool: x-faces with fluid on both sides (outer box faces are closed)."""
+        fluid = self.fluid
+        mask = np.zeros((self.nx + 1, self.ny), dtype=bool)
+        mask[1:-1] = fluid[1:] & fluid[:-1]
+        return mask
+
+    def open_y_faces(self) -> np.ndarray:
+        """``(nx, ny + 1)`` bool: y-faces with fluid on both sides (outer box faces are closed)."""
+        fluid = self.fluid
+        mask = np.zeros((self.nx, self.ny + 1), dtype=bool)
+        mask[:, 1:-1] = fluid[:, 1:] & fluid[:, :-1]
+        return mask
+
+    def cell_of(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Cell indices ``(i, j)`` of ``points`` (shape ``(n, 2)``), clipped into the mesh."""
+        i = np.floor((points[:, 0] - self.lower[0]) / self.dx).astype(np.int64)
+        j = np.floor((points[:, 1] - self.lower[1]) / self.dy).astype(np.int64)
+        return np.clip(i, 0, self.nx - 1), np.clip(j, 0, self.ny - 1)
+
+    def divergence(self, u_face: np.ndarray, v_face: np.ndarray) -> np.ndarray:
+        """Cell net outflow ``(u_e - u_w) dy + (v_n - v_s) dx`` (seed slide "Pressure mesh")."""
+        return (u_face[1:] - u_face[:-1]) * self.dy + (v_face[:, 1:] - v_face[:, :-1]) * self.dx

@@ -1,0 +1,291 @@
+"""MPPM time stepping: the projection method of the seed (slides "Projection method" to
+"Pressure gradient") on moving particles with an embedded pressure mesh.
+
+One step from ``(r^n, u^n)``:
+
+1. intermediate step ``u* = u^n + dt nu lap(u^n)`` with the PS or SD Laplacian of the cloud of
+   fluid plus wall particles (explicit, as in the seed), or the safeguard
+   ``(I - dt nu L_ff) u* = u^n + dt nu L_fw u_w`` (semi-implicit, BiCGSTAB with a Jacobi
+   preconditioner on the assembled sparse operator); then ``r* = r^n + dt u*``;
+2. face velocities ``u_e*, v_n*`` by the weighted interpolation, wall faces at the wall velocity;
+   the five-point pressure equation (factorised once, :class:`PressureSolver`);
+3. final step with the bilinear pressure gradient at each particle:
+   ``u^{n+1} = u* - dt grad(p)/rho``, ``r^{n+1} = r* - dt^2 grad(p)/rho``;
+4. particles kept inside the box and managed (:func:`manage_particles`), then sorted by cell.
+
+The steady residual is ``max |u_face^{n+1} - u_face^n| / dt`` on the projected (divergence-free)
+face field: particle velocities change along paths even in a steady flow (Du/Dt != 0).
+"""
+
+from __future__ import annotations
+
+import math
+import time as wallclock
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+
+from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError, SimulationBlowUpError
+from partflow.io import load_checkpoint, save_checkpoint
+from partflow.mppm.diagnostics import recirculation_flow_rate
+from partflow.mppm.impl.diffusion import explicit_diffusion, implicit_diffusion
+from partflow.mppm.interpolation import face_velocities, interpolate_to_points, pressure_gradient_at
+from partflow.mppm.mesh import PressureMesh
+from partflow.mppm.particles import manage_particles
+from partflow.mppm.pressure import PressureSolver
+from partflow.mppm.time_stepping import convective_time_step, diffusion_number, explicit_diffusion_limit
+from partflow.mppm.walls import WallParticles, keep_inside
+from partflow.operators import Box, build_operators, spatial_order
+from partflow.validation import check_choice, check_real
+
+SCHEMES = ("explicit", "implicit")
+HISTORY_COLUMNS = ("time", "dt", "residual", "flow_rate", "particles", "diffusion_number", "max_speed")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """What a case supplies: the mesh, the wall particles and the wall velocity on closed faces."""
+
+    mesh: PressureMesh
+    walls: WallParticles
+    closed_u: np.ndarray
+    closed_v: np.ndarray
+    viscosity: float
+    spacing: float
+    support: float
+    velocity_scale: float
+
+    @property
+    def influence_radius(self) -> float:
+        """``re = support * h_p``."""
+        return self.support * self.spacing
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Numerical choices of a run (all reported in the study set-ups).
+
+    ``diffusion``: "ps" or "sd"; ``scheme``: "explicit" or "implicit"; ``dt``: fixed step or None for
+    the CFL rule; ``min_distance`` in spacings; ``blowup_speed`` in units of ``velocity_scale``.
+    """
+
+    diffusion: str = "sd"
+    scheme: str = "implicit"
+    cfl: float = 0.5
+    dt: float | None = None
+    rho: float = 1.0
+    min_distance: float = 0.25
+    wall_margin: float = 0.25
+    max_per_cell: int = 3
+    max_condition: float = 1e8
+    blowup_speed: float = 10.0
+    solver_tolerance: float = 1e-8
+
+    def __post_init__(self) -> None:
+        check_choice("diffusion", self.diffusion, ("ps", "sd"))
+        check_choice("scheme", self.scheme, SCHEMES)
+        check_real("cfl", self.cfl, low=0.0, high=1.0, low_open=True)
+        if self.dt is not None:
+            check_real("dt", self.dt, low=0.0, low_open=True)
+        check_real("rho", self.rho, low=0.0, low_open=True)
+        check_real("min_distance", self.min_distance, low=0.0, high=1.0, low_open=True, high_open=True)
+        check_real("wall_margin", self.wall_margin, low=0.0, high=0.5, low_open=True)
+        check_real("max_condition", self.max_condition, low=1.0)
+        check_real("blowup_speed", self.blowup_speed, low=1.0)
+
+
+@dataclass
+class State:
+    """Particles, the last projected face field and pressure, time, and the per-step history."""
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    u_face: np.ndarray
+    v_face: np.ndarray
+    pressure: np.ndarray
+    time: float = 0.0
+    step: int = 0
+    residual: float = math.inf
+    diffusion_seconds: float = 0.0
+    history: list[tuple[float, ...]] = field(default_factory=list)
+    removed: int = 0
+    added: int = 0
+
+    def history_array(self) -> np.ndarray:
+        return np.asarray(self.history, dtype=float).reshape(-1, len(HISTORY_COLUMNS))
+
+
+class Stepper:
+    """Advances a :class:`State` of a :class:`Problem` with given :class:`Settings`."""
+
+    def __init__(self, problem: Problem, settings: Settings) -> None:
+        self.problem = problem
+        self.settings = settings
+        self.pressure_solver = PressureSolver(problem.mesh)
+        mesh = problem.mesh
+        self.box = Box(lower=mesh.lower, upper=mesh.upper, periodic=(False, False))
+        if settings.dt is not None:
+            limit = convective_time_step(problem.spacing, problem.velocity_scale, 1.0)
+            if settings.dt > limit:
+                raise InvalidArgumentError(
+                    f"dt = {settings.dt:g} exceeds the convective stability limit h_p/U = {limit:g}; "
+                    f"allowed range (0, {limit:g}]")
+
+    def laplacian(self, positions: np.ndarray) -> sp.csr_matrix:
+        """PS/SD Laplacian of fluid + wall particles (rows and columns: fluid first, then walls)."""
+        cloud = np.concatenate([positions, self.problem.walls.positions])
+        ops = build_operators(cloud, self.problem.influence_radius, method=self.settings.diffusion, box=self.box,
+                              gradient=False, max_condition=self.settings.max_condition)
+        return ops.laplacian
+
+    def time_step(self, state: State, laplacian: sp.csr_matrix, t_end: float) -> float:
+        """``dt`` from the CFL rule (or the fixed ``dt``), capped by the explicit diffusion limit
+        and shortened to land on ``t_end``."""
+        speed = max(self.problem.velocity_scale, float(np.abs(state.velocities).max(initial=0.0)))
+        dt = self.settings.dt or convective_time_step(self.problem.spacing, speed, self.settings.cfl)
+        if self.settings.scheme == "explicit":
+            limit = explicit_diffusion_limit(laplacian[: state.positions.shape[0]], self.problem.viscosity)
+            if self.settings.dt is not None and dt > limit:
+                raise InvalidArgumentError(
+                    f"dt = {dt:g} exceeds the explicit diffusion limit {limit:g} of this cloud "
+                    f"(diffusion number {diffusion_number(self.problem.viscosity, limit, self.problem.spacing):.3g});"
+                    " use scheme='implicit' or a smaller dt")
+            dt = min(dt, 0.9 * limit)
+        return min(dt, t_end - state.time)
+
+    def diffuse(self, velocities: np.ndarray, laplacian: sp.csr_matrix, dt: float, step: int,
+                time: float) -> np.ndarray:
+        """Intermediate velocity ``u*`` (explicit or semi-implicit, see the module docstring)."""
+        nf = velocities.shape[0]
+        a = dt * self.problem.viscosity
+        values = np.concatenate([velocities, self.problem.walls.velocities])
+        out = velocities.copy()
+        csr = (laplacian.indptr, laplacian.indices, laplacian.data)
+        if self.settings.scheme == "explicit":
+            explicit_diffusion(*csr, nf, values, a, out)
+            return out
+        if implicit_diffusion(*csr, nf, values, a, self.settings.solver_tolerance, 500, out) < 0:
+            raise SimulationBlowUpError(f"semi-implicit diffusion did not converge in 500 BiCGSTAB iterations "
+                                        f"at step {step}, t = {time:.6g}", step=step, time=time)
+        return out
+
+    def sample(self, points: np.ndarray, positions: np.ndarray, velocities: np.ndarray) -> np.ndarray:
+        """Weighted interpolation of particle velocities (wall particles included) at ``points``."""
+        walls = self.problem.walls
+        mesh = self.problem.mesh
+        return interpolate_to_points(points, np.concatenate([positions, walls.positions]),
+                                     np.concatenate([velocities, walls.velocities]),
+                                     self.problem.influence_radius, mesh.lower, mesh.upper)
+
+    def advance(self, state: State, t_end: float = math.inf) -> None:
+        """One projection step (module docstring), in place; the step ends at ``t_end`` at the latest."""
+        problem, settings, mesh = self.problem, self.settings, self.problem.mesh
+        margin = settings.wall_margin * problem.spacing
+        started = wallclock.perf_counter()
+        laplacian = self.laplacian(state.positions)
+        dt = self.time_step(state, laplacian, t_end)
+        u_star = self.diffuse(state.velocities, laplacian, dt, state.step + 1, state.time)
+        state.diffusion_seconds += wallclock.perf_counter() - started
+        r_star = state.positions + dt * u_star
+        keep_inside(r_star, mesh.lower, mesh.upper, margin)
+        walls = problem.walls
+        u_face, v_face = face_velocities(mesh, np.concatenate([r_star, walls.positions]),
+                                         np.concatenate([u_star, walls.velocities]), problem.influence_radius,
+                                         problem.closed_u, problem.closed_v)
+        pressure, u_face, v_face = self.pressure_solver.project(u_face, v_face, dt, settings.rho)
+        gradient = pressure_gradient_at(mesh, pressure, r_star)
+        velocities = u_star - dt / settings.rho * gradient
+        positions = r_star - dt * dt / settings.rho * gradient
+        keep_inside(positions, mesh.lower, mesh.upper, margin)
+        residual = max(np.abs(u_face - state.u_face).max(), np.abs(v_face - state.v_face).max()) / dt
+        positions, velocities, counts = manage_particles(
+            positions, velocities, mesh.lower, mesh.upper, problem.spacing, settings.min_distance * problem.spacing,
+            settings.max_per_cell, self.sample)
+        order = spatial_order(positions, problem.influence_radius, self.box)
+        state.positions, state.velocities = positions[order], velocities[order]
+        state.u_face, state.v_face, state.pressure = u_face, v_face, pressure
+        state.time += dt
+        state.step += 1
+        state.residual = float(residual)
+        state.removed += counts.close_pairs + counts.crowded
+        state.added += counts.added
+        speed = float(np.abs(velocities).max()) if np.all(np.isfinite(velocities)) else math.inf
+        state.history.append((state.time, dt, state.residual, recirculation_flow_rate(mesh, u_face),
+                              float(positions.shape[0]), diffusion_number(problem.viscosity, dt, problem.spacing),
+                              speed))
+
+
+Callback = Callable[[State], None]
+
+
+def check_blowup(state: State, problem: Problem, settings: Settings, checkpoint: str | None) -> None:
+    """Raise :class:`SimulationBlowUpError` on a non-finite field or a speed above the blow-up limit."""
+    finite = bool(np.all(np.isfinite(state.velocities)) and np.all(np.isfinite(state.pressure)))
+    speed = float(np.abs(state.velocities).max()) if finite else math.inf
+    if not finite or speed > settings.blowup_speed * problem.velocity_scale:
+        what = "a non-finite velocity or pressure" if not finite else (
+            f"max particle speed {speed:.3g} > {settings.blowup_speed:g} x velocity scale")
+        raise SimulationBlowUpError(
+            f"run blew up at step {state.step}, t = {state.time:.6g}: {what}; "
+            f"last checkpoint: {checkpoint or 'none written'}", step=state.step, time=state.time, checkpoint=checkpoint)
+
+
+STATE_ARRAYS = ("positions", "velocities", "u_face", "v_face", "pressure")
+STATE_SCALARS = ("time", "step", "residual", "diffusion_seconds", "removed", "added")
+
+
+def save_state(path: str | Path, state: State, meta: dict[str, object]) -> Path:
+    """Checkpoint ``state`` with the case/settings ``meta`` (see :func:`partflow.io.save_checkpoint`)."""
+    arrays = {name: getattr(state, name) for name in STATE_ARRAYS}
+    arrays["history"] = state.history_array()
+    scalars = {name: getattr(state, name) for name in STATE_SCALARS}
+    return save_checkpoint(path, arrays, {"state": scalars, **meta})
+
+
+def load_state(path: str | Path) -> tuple[State, dict[str, object]]:
+    """Inverse of :func:`save_state`: ``(state, meta)``."""
+    arrays, meta = load_checkpoint(path)
+    scalars = meta.pop("state")
+    state = State(**{name: arrays[name] for name in STATE_ARRAYS}, **scalars)  # type: ignore[arg-type]
+    state.history = [tuple(row) for row in arrays["history"].tolist()]
+    return state, meta
+
+
+def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float | None = None,
+        checkpoint_path: str | Path | None = None, checkpoint_every: int = 0,
+        meta: dict[str, object] | None = None, callback: Callback | None = None) -> State:
+    """Advance ``state`` to ``t_end`` (or until the steady residual drops below ``steady_tolerance``).
+
+    Every ``checkpoint_every`` steps (0: never) and at the end the state is written to
+    ``checkpoint_path`` with ``meta``. A non-finite field, a speed above the blow-up limit or a
+    degenerate SD neighbourhood stops the run with :class:`SimulationBlowUpError` naming the step
+    and time and the last checkpoint (which is kept). ``callback(state)`` runs after every step.
+    """
+    t_end = check_real("t_end", t_end, low=0.0, low_open=True)
+    if steady_tolerance is not None:
+        check_real("steady_tolerance", steady_tolerance, low=0.0, low_open=True)
+    if checkpoint_every and checkpoint_path is None:
+        raise InvalidArgumentError("checkpoint_every > 0 needs a checkpoint_path")
+    settings_meta = {"settings": asdict(stepper.settings), **(meta or {})}
+    last_checkpoint: str | None = None
+    while state.time < t_end * (1.0 - 1e-12):
+        try:
+            stepper.advance(state, t_end)
+        except DegenerateNeighbourhoodError as error:
+            raise SimulationBlowUpError(
+                f"run stopped at step {state.step + 1}, t = {state.time:.6g}: {error}; last checkpoint: "
+                f"{last_checkpoint or 'none written'}", step=state.step + 1, time=state.time,
+                checkpoint=last_checkpoint) from error
+        check_blowup(state, stepper.problem, stepper.settings, last_checkpoint)
+        if callback is not None:
+            callback(state)
+        if checkpoint_every and state.step % checkpoint_every == 0:
+            last_checkpoint = str(save_state(checkpoint_path, state, settings_meta))  # type: ignore[arg-type]
+        if steady_tolerance is not None and state.residual < steady_tolerance:
+            break
+    if checkpoint_path is not None:
+        save_state(checkpoint_path, state, settings_meta)
+    return state

@@ -1,0 +1,188 @@
+"""Particle operators built once per configuration as ``scipy.sparse`` matrices.
+
+``build_operators`` assembles the particle-smoothing (PS) or smoothing-difference (SD)
+gradient and Laplacian of a particle cloud (seed slides "Velocity Diffusion" and
+"Smoothing difference"). Applying an operator to a field is then one sparse mat-vec.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError
+from partflow.operators.box import Box
+from partflow.operators.impl.operator_kernels import (
+    STATUS_OK,
+    STATUS_TOO_FEW_NEIGHBOURS,
+    operator_structure,
+    particle_smoothing_kernel,
+    smoothing_difference_kernel,
+)
+from partflow.operators.neighbours import _check_cloud, _check_radius, neighbour_lists
+from partflow.validation import check_choice, check_finite_array, check_real
+
+METHODS = ("ps", "sd")
+#: Largest accepted 1-norm condition number of the scaled SD moment matrix. On perturbed
+#: lattices (alpha <= 0.9, re = 2.1..4.1 spacings) it stays below 2e4, measured in
+#: tests/unit/test_operators.py; at 1e8 round-off (eps * kappa ~ 1e-8) would start to
+#: corrupt the coefficients, so the limit leaves over three orders of headroom.
+DEFAULT_MAX_CONDITION = 1e8
+
+
+@dataclass(frozen=True)
+class ParticleOperators:
+    """Assembled operators of one particle configuration.
+
+    ``laplacian`` and each ``gradient[k]`` are ``(n, n)`` CSR matrices with the diagonal
+    first in each row; ``condition_number`` is the 1-norm condition number of each particle's
+    scaled SD matrix (``None`` for PS).
+    """
+
+    method: str
+    re: float
+    laplacian: sp.csr_matrix | None
+    gradient: tuple[sp.csr_matrix, ...] | None
+    neighbour_count: np.ndarray
+    condition_number: np.ndarray | None
+
+    def apply_laplacian(self, values: np.ndarray) -> np.ndarray:
+        """``lap(phi)`` at every particle; ``values`` has shape ``(n,)`` or ``(n, k)``."""
+        if self.laplacian is None:
+            raise InvalidArgumentError("these operators were built with laplacian=False")
+        return self.laplacian @ _check_field(values, self.laplacian.shape[0])
+
+    def apply_gradient(self, values: np.ndarray) -> np.ndarray:
+        """``grad(phi)`` at every particle, shape ``(n, d)`` for a field of shape ``(n,)``."""
+        if self.gradient is None:
+            raise InvalidArgumentError("these operators were built with gradient=False")
+        field = _check_field(values, self.gradient[0].shape[0], allow_columns=False)
+        return np.stack([g @ field for g in self.gradient], axis=-1)
+
+
+def _check_field(values: object, n: int, allow_columns: bool = True) -> np.ndarray:
+    field = check_finite_array("values", values)
+    if field.shape[:1] != (n,) or field.ndim > (2 if allow_columns else 1):
+        wanted = f"({n},) or ({n}, k)" if allow_columns else f"({n},)"
+        raise InvalidArgumentError(f"values has shape {field.shape}, expected {wanted} (one row per particle)")
+    return field
+
+
+def _check_spacing(re: float, pts: np.ndarray, box: Box) -> None:
+    """``re`` must exceed the mean particle spacing (box measure / n)^(1/d)."""
+    spacing = float((np.prod(box.lengths) / pts.shape[0]) ** (1.0 / box.dimension))
+    if re <= spacing:
+        raise InvalidArgumentError(
+            f"re = {re:g} is not larger than the mean particle spacing {spacing:g}; "
+            f"allowed range ({spacing:g}, inf) (typically 2 to 4 spacings)")
+
+
+def _raise_degenerate(status: np.ndarray, pts: np.ndarray, counts: np.ndarray, method: str,
+                      condition: np.ndarray | None, max_condition: float, re: float) -> None:
+    bad = np.flatnonzero(status != STATUS_OK)
+    if bad.size == 0:
+        return
+    i = int(bad[0])
+    position = tuple(float(v) for v in pts[i])
+    d = pts.shape[1]
+    needed = 1 if method == "ps" else (2 if d == 1 else 5)
+    where = f"particle {i} at {position} ({int(counts[i])} neighbours within re = {re:g})"
+    more = f"; {bad.size - 1} other particle(s) are degenerate too" if bad.size > 1 else ""
+    kappa = None if condition is None else float(condition[i])
+    if status[i] == STATUS_TOO_FEW_NEIGHBOURS:
+        message = (f"{where}: {method.upper()} in {d}-D needs at least {needed} neighbour(s) at distance "
+                   f"0 < r < re{more}")
+    else:
+        message = (f"{where}: the SD moment matrix is singular or ill-conditioned, 1-norm condition "
+                   f"number {kappa:.3g} > max_condition = {max_condition:.3g}{more}")
+    raise DegenerateNeighbourhoodError(message, index=i, position=position,
+                                       neighbour_count=int(counts[i]), condition_number=kappa)
+
+
+def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
+                    laplacian: bool = True, gradient: bool = True,
+                    max_condition: float = DEFAULT_MAX_CONDITION) -> ParticleOperators:
+    """Assemble the PS or SD gradient and Laplacian of the cloud ``positions`` (shape ``(n, d)``).
+
+    PS (seed slide "Velocity Diffusion", with 2d in place of the slide's 4 = 2d for d = 2):
+    ``lap_i = 2d/sum(w) sum_j (phi_j - phi_i) w_ij / r_ij^2``,
+    ``grad_i = d/sum(w) sum_j (phi_j - phi_i)(r_j - r_i) w_ij / r_ij^2``.
+    SD (slides "Smoothing difference"): per particle the 2x2 (1-D) or 5x5 (2-D) system
+    ``C q = b`` for ``q = (phi_x, phi_y, phi_xx, phi_xy, phi_yy)``.
+
+    Raises :class:`DegenerateNeighbourhoodError` naming the first particle whose neighbourhood
+    cannot support the operator, and :class:`InvalidArgumentError` for bad arguments.
+    """
+    chosen = check_choice("method", method, METHODS)
+    if not isinstance(box, Box):
+        raise InvalidArgumentError(f"box must be a partflow.operators.Box, got {type(box).__name__}")
+    pts = _check_cloud(positions, box, minimum=2)
+    radius = _check_radius(re, box)
+    _check_spacing(radius, pts, box)
+    kappa_max = check_real("max_condition", max_condition, low=1.0)
+    if not (laplacian or gradient):
+        raise InvalidArgumentError("at least one of laplacian and gradient must be True")
+    indptr, indices = neighbour_lists(pts, radius, box)
+    n, d = pts.shape
+    op_indptr, op_indices = operator_structure(indptr, indices)
+    nnz = op_indices.size
+    lap_data = np.empty(nnz if laplacian else 0)
+    grad_data = np.empty((d, nnz) if gradient else (d, 0))
+    status = np.empty(n, dtype=np.int64)
+    periodic = np.asarray(box.periodic)
+    condition = None
+    if chosen == "ps":
+        particle_smoothing_kernel(pts, radius, box.lengths, periodic, indptr, op_indptr, indices,
+                                  laplacian, gradient, lap_data, grad_data, status)
+    else:
+        condition = np.empty(n)
+        smoothing_difference_kernel(pts, radius, box.lengths, periodic, indptr, op_indptr, indices,
+                                    laplacian, gradient, kappa_max, lap_data, grad_data, condition, status)
+    counts = np.diff(indptr)
+    _raise_degenerate(status, pts, counts, chosen, condition, kappa_max, radius)
+
+    # scipy may sort a matrix's indices in place, so no two matrices share index arrays.
+    matrices: list[sp.csr_matrix] = []
+    for data in ([lap_data] if laplacian else []) + ([grad_data[k] for k in range(d)] if gradient else []):
+        structure = (op_indices, op_indptr) if not matrices else (op_indices.copy(), op_indptr.copy())
+        matrices.append(sp.csr_matrix((data, *structure), shape=(n, n)))
+    lap_matrix = matrices.pop(0) if laplacian else None
+    return ParticleOperators(
+        method=chosen, re=radius, laplacian=lap_matrix,
+        gradient=tuple(matrices) if gradient else None,
+        neighbour_count=counts, condition_number=condition)
+
+
+def _apply(positions: np.ndarray, values: np.ndarray, re: float, method: str, box: Box | None,
+           which: str) -> np.ndarray:
+    pts = check_finite_array("positions", positions, ndim=2)
+    region = box if box is not None else Box.enclosing(pts, margin=float(re))
+    ops = build_operators(pts, re, method=method, box=region,
+                          laplacian=which == "laplacian", gradient=which == "gradient")
+    return ops.apply_laplacian(values) if which == "laplacian" else ops.apply_gradient(values)
+
+
+def particle_smoothing_laplacian(positions: np.ndarray, values: np.ndarray, re: float,
+                                 box: Box | None = None) -> np.ndarray:
+    """PS Laplacian of ``values`` at every particle (builds the operator once and applies it)."""
+    return _apply(positions, values, re, "ps", box, "laplacian")
+
+
+def particle_smoothing_gradient(positions: np.ndarray, values: np.ndarray, re: float,
+                                box: Box | None = None) -> np.ndarray:
+    """PS gradient of ``values``, shape ``(n, d)``."""
+    return _apply(positions, values, re, "ps", box, "gradient")
+
+
+def smoothing_difference_laplacian(positions: np.ndarray, values: np.ndarray, re: float,
+                                   box: Box | None = None) -> np.ndarray:
+    """SD Laplacian of ``values`` at every particle."""
+    return _apply(positions, values, re, "sd", box, "laplacian")
+
+
+def smoothing_difference_gradient(positions: np.ndarray, values: np.ndarray, re: float,
+                                  box: Box | None = None) -> np.ndarray:
+    """SD gradient of ``values``, shape ``(n, d)``."""
+    return _apply(positions, values, re, "sd", box, "gradient")

@@ -1,0 +1,76 @@
+"""Neighbour search by a cell-linked list (counting sort by cell), 1-D and 2-D, bounded or periodic."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from partflow.errors import InvalidArgumentError
+from partflow.operators.box import Box
+from partflow.operators.impl.neighbour_kernels import cell_coordinates, neighbour_csr
+from partflow.validation import check_finite_array, check_real
+
+
+def _check_cloud(positions: object, box: Box, minimum: int = 1) -> np.ndarray:
+    """Positions as a finite (n, d) array that matches ``box``.
+
+    Bounded directions must hold the particles; periodic coordinates are wrapped into
+    ``[lower, upper)`` (on a copy), as the kernels' minimum image assumes.
+    """
+    pts = check_finite_array("positions", positions, ndim=2)
+    if pts.shape[1] != box.dimension:
+        raise InvalidArgumentError(
+            f"positions has {pts.shape[1]} column(s) but the box is {box.dimension}-D; expected shape (n, {box.dimension})")
+    if pts.shape[0] < minimum:
+        raise InvalidArgumentError(f"positions holds {pts.shape[0]} particle(s); at least {minimum} are needed")
+    if any(box.periodic):
+        pts = pts.copy()
+    for k in range(box.dimension):
+        if box.periodic[k]:
+            pts[:, k] = box.lower[k] + np.mod(pts[:, k] - box.lower[k], box.lengths[k])
+            pts[:, k] = np.where(pts[:, k] >= box.upper[k], box.lower[k], pts[:, k])
+            continue
+        low, high = pts[:, k].min(), pts[:, k].max()
+        if low < box.lower[k] or high > box.upper[k]:
+            raise InvalidArgumentError(
+                f"positions[:, {k}] spans [{low:g}, {high:g}], outside the bounded box range "
+                f"[{box.lower[k]:g}, {box.upper[k]:g}]")
+    return pts
+
+
+def _check_radius(re: object, box: Box) -> float:
+    radius = check_real("re", re, low=0.0, low_open=True)
+    for k in range(box.dimension):
+        if box.periodic[k] and radius >= 0.5 * box.lengths[k]:
+            raise InvalidArgumentError(
+                f"re = {radius:g} must be below half the period {0.5 * box.lengths[k]:g} in periodic direction {k}")
+    return radius
+
+
+def _cells_per_dim(box: Box, re: float) -> np.ndarray:
+    return np.maximum(1, np.floor(box.lengths / re)).astype(np.int64)
+
+
+def neighbour_lists(positions: np.ndarray, re: float, box: Box) -> tuple[np.ndarray, np.ndarray]:
+    """Neighbours of every particle within distance ``re`` (self excluded), as CSR arrays.
+
+    Returns ``(indptr, indices)``: the neighbours of particle ``i`` are
+    ``indices[indptr[i]:indptr[i+1]]``. Periodic directions use the minimum image.
+    """
+    pts = _check_cloud(positions, box)
+    radius = _check_radius(re, box)
+    return neighbour_csr(pts, radius, np.asarray(box.lower), box.lengths,
+                         np.asarray(box.periodic), _cells_per_dim(box, radius))
+
+
+def spatial_order(positions: np.ndarray, cell_size: float, box: Box) -> np.ndarray:
+    """Permutation that sorts particles by cell (row-major), so memory order follows space.
+
+    Apply it as ``positions[order]`` (and to every per-particle field) before building
+    operators; neighbour rows then touch nearby memory.
+    """
+    pts = _check_cloud(positions, box)
+    size = check_real("cell_size", cell_size, low=0.0, low_open=True)
+    cells = _cells_per_dim(box, size)
+    coords = cell_coordinates(pts, np.asarray(box.lower), box.lengths, np.asarray(box.periodic), cells)
+    key = coords[:, 0] if box.dimension == 1 else coords[:, 0] * cells[1] + coords[:, 1]
+    return np.argsort(key, kind="stable")
