@@ -24,7 +24,13 @@ REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference_data"
 
 @dataclass
 class Check:
-    """One PASS/FAIL check: ``observed`` must lie in ``[low, high]``; ``why`` justifies the band."""
+    """One PASS/FAIL check: ``observed`` must lie in ``[low, high]``; ``why`` justifies the band.
+
+    A verification check (``target=False``) states behaviour the theory or the seed demands; a
+    failed one makes ``partflow verify`` exit non-zero. A ``target=True`` entry is an issue's
+    accuracy or speed target: it is reported as MET or NOT MET with the measured figure, and does
+    not change the exit code.
+    """
 
     study: str
     name: str
@@ -32,6 +38,7 @@ class Check:
     low: float
     high: float
     why: str
+    target: bool = False
 
     @property
     def passed(self) -> bool:
@@ -129,6 +136,9 @@ def checks_table(checks: list[Check]) -> str:
     """Markdown table of checks with PASS/FAIL marks."""
     lines = ["| check | observed | expected band | result | why this band |", "|---|---|---|---|---|"]
     for c in checks:
-        mark = "PASS" if c.passed else "**FAIL**"
-        lines.append(f"| {c.name} | {c.observed:.3f} | {c.band()} | {mark} | {c.why} |")
+        if c.target:
+            mark = "target MET" if c.passed else "**target NOT MET**"
+        else:
+            mark = "PASS" if c.passed else "**FAIL**"
+        lines.append(f"| {c.name} | {c.observed:.4g} | {c.band()} | {mark} | {c.why} |")
     return "\n".join(lines)

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from partflow.validation import check_finite_array, check_integer, check_real
 from partflow.errors import InvalidArgumentError
+from partflow.validation import check_finite_array, check_integer, check_real
 
 
 def observed_order(sizes: np.ndarray, errors: np.ndarray, *, finest: int | None = None) -> float:

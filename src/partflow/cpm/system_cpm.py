@@ -161,12 +161,12 @@ class SystemCPM:
     def _boundary(self, at_left: bool) -> Boundary:
         return self.left if at_left else self.right
 
-    def _chain(self, k: int, x: list[np.ndarray], shock_x: np.ndarray,
+    def _chain(self, k: int, x: list[np.ndarray], w: list[np.ndarray], shock_x: np.ndarray,
                walls: bool = True) -> tuple[np.ndarray, ...]:
         """Nodes of family ``k``: its particles, every shock (jump in ``w_k``) and a wall node."""
         nx = [x[k]]
-        nl = [self.w[k]]
-        nr = [self.w[k]]
+        nl = [w[k]]
+        nr = [w[k]]
         key = [np.zeros(x[k].size)]
         if self.shocks:
             nx.append(shock_x)
@@ -185,25 +185,28 @@ class SystemCPM:
         order = np.lexsort((pk, px))
         return px[order], pl[order], pr[order]
 
-    def _invariants_at(self, k: int, x: list[np.ndarray], shock_x: np.ndarray,
+    def _invariants_at(self, k: int, xk: np.ndarray, wk: np.ndarray,
                        chains: list[tuple[np.ndarray, ...]]) -> np.ndarray:
-        """All invariants at the particles of family ``k`` (own carried, others interpolated)."""
-        out = np.empty((self.system.families, x[k].size))
+        """All invariants at particles ``xk`` of family ``k`` carrying ``wk``: the own one carried,
+        the others interpolated (right limit for slower families, left limit for faster ones,
+        since at a common point the slower waves lie to the left)."""
+        out = np.empty((self.system.families, xk.size))
         for j in range(self.system.families):
             if j == k:
-                out[j] = self.w[k]
+                out[j] = wk
             else:
                 cx, cl, cr = chains[j]
-                out[j] = interpolate_nodes(cx, cl, cr, cx.size, x[k], 1 if j < k else -1)
+                out[j] = interpolate_nodes(cx, cl, cr, cx.size, xk, 1 if j < k else -1)
         return out
 
-    def _chains(self, x: list[np.ndarray], shock_x: np.ndarray) -> list[tuple[np.ndarray, ...]]:
-        return [self._chain(k, x, shock_x) for k in range(self.system.families)]
+    def _chains(self, x: list[np.ndarray], w: list[np.ndarray],
+                shock_x: np.ndarray) -> list[tuple[np.ndarray, ...]]:
+        return [self._chain(k, x, w, shock_x) for k in range(self.system.families)]
 
     def evaluate(self, query: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(h, v)`` of the piecewise-linear invariants at ``query`` (right limits at jumps)."""
         q = check_finite_array("query", query, ndim=1)
-        chains = self._chains(self.x, self._shock_x())
+        chains = self._chains(self.x, self.w, self._shock_x())
         w = np.array([interpolate_nodes(cx, cl, cr, cx.size, q, 1) for cx, cl, cr in chains])
         return self.system.primitive(w)
 
@@ -214,65 +217,93 @@ class SystemCPM:
         """Seed "Boundary Condition": the outgoing invariant interpolated at the wall between the
         last particle inside and the first one that has left."""
         k = 1 - self._incoming_family(at_left) if self.system.families == 2 else 0
-        cx, cl, cr = self._chain(k, self.x, self._shock_x(), walls=False)
+        cx, cl, cr = self._chain(k, self.x, self.w, self._shock_x(), walls=False)
         edge = np.array([self.x_left if at_left else self.x_right])
         return float(interpolate_nodes(cx, cl, cr, cx.size, edge, 1 if at_left else -1)[0])
 
     # ------------------------------------------------------------------ shocks
-    def _nearest(self, j: int, x: np.ndarray, position: float, left: bool) -> float | None:
-        idx = np.searchsorted(x, position, side="left") - 1 if left else np.searchsorted(x, position, "right")
-        if left and idx >= 0:
-            return float(self.w[j][idx])
-        if not left and idx < x.size:
-            return float(self.w[j][idx])
-        return None
+    def _one_sided(self, j: int, x: np.ndarray, w: np.ndarray, index: int, positions: np.ndarray,
+                   left: bool) -> float | None:
+        """Value of ``w_j`` next to shock ``index`` on one side: the nearer of the closest family-``j``
+        particle and the closest other shock (its facing state) on that side."""
+        position = positions[index]
+        if left:
+            i = np.searchsorted(x, position, side="left") - 1
+            particle = (x[i], w[i]) if i >= 0 else None
+            shock = (positions[index - 1], self.shocks[index - 1].w_right[j]) if index > 0 else None
+            pick = max if particle and shock else None
+        else:
+            i = np.searchsorted(x, position, side="right")
+            particle = (x[i], w[i]) if i < x.size else None
+            shock = ((positions[index + 1], self.shocks[index + 1].w_left[j])
+                     if index + 1 < len(self.shocks) else None)
+            pick = min if particle and shock else None
+        if pick is not None:
+            nearer = pick(particle[0], shock[0])
+            return float(shock[1] if nearer == shock[0] else particle[1])
+        found = particle or shock
+        return None if found is None else float(found[1])
 
-    def _update_shock(self, shock: ShockParticle, x: list[np.ndarray], position: float) -> None:
-        """Incoming invariants from the nearest particles, outgoing ones and speed from RH."""
+    def _update_shock(self, index: int, x: list[np.ndarray], w: list[np.ndarray], positions: np.ndarray) -> None:
+        """Incoming invariants from the nearest nodes, outgoing ones and speed from RH."""
+        shock = self.shocks[index]
         wl = shock.w_left.copy()
         wr = shock.w_right.copy()
         for j in range(self.system.families):
             if j >= shock.family:
-                value = self._nearest(j, x[j], position, left=True)
+                value = self._one_sided(j, x[j], w[j], index, positions, left=True)
                 wl[j] = wl[j] if value is None else value
             if j <= shock.family:
-                value = self._nearest(j, x[j], position, left=False)
+                value = self._one_sided(j, x[j], w[j], index, positions, left=False)
                 wr[j] = wr[j] if value is None else value
         shock.w_left, shock.w_right, shock.sigma = solve_shock(self.system, shock.family, wl, wr, shock.sigma)
 
-    def _interact(self, old_x: list[np.ndarray], old_shock_x: np.ndarray) -> None:
-        """Absorb the shock's own family that reached it; reset other particles that crossed it."""
-        resets: list[tuple[int, np.ndarray, ShockParticle, np.ndarray]] = []
+    def _interact(self, old_x: list[np.ndarray], old_shock_x: np.ndarray, x: list[np.ndarray],
+                  w: list[np.ndarray], count: bool) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Shocks moved from ``old_shock_x`` to their present positions and particles from ``old_x``
+        to ``x``: absorb each shock's own family that reached it, update the shock states, and
+        reset the invariant of any other particle that crossed it to the value on its new side
+        (two sweeps, so that a reset particle can feed a neighbouring shock)."""
+        x, w, old_x = list(x), [v.copy() for v in w], list(old_x)
+
+        def sides(j: int, shock: ShockParticle, before: float) -> tuple[np.ndarray, np.ndarray]:
+            side_old = np.sign(old_x[j] - before)
+            side_old[side_old == 0] = np.sign(j - shock.family)
+            side_new = np.sign(x[j] - shock.x)
+            side_new[side_new == 0] = side_old[side_new == 0]
+            return side_old, side_new
+
         for shock, before in zip(self.shocks, old_shock_x, strict=True):
-            for j in range(self.system.families):
-                side_old = np.sign(old_x[j] - before)
-                side_old[side_old == 0] = np.sign(j - shock.family)
-                side_new = np.sign(self.x[j] - shock.x)
-                side_new[side_new == 0] = side_old[side_new == 0]
-                crossed = side_new != side_old
-                if not np.any(crossed):
-                    continue
-                if j == shock.family:
-                    keep = ~crossed
-                    self.stats.absorbed += int(crossed.sum())
-                    self.x[j], self.w[j], old_x[j] = self.x[j][keep], self.w[j][keep], old_x[j][keep]
-                else:
-                    resets.append((j, np.flatnonzero(crossed), shock, side_new[crossed]))
-        for shock in self.shocks:
-            self._update_shock(shock, self.x, shock.x)
-        for j, idx, shock, side in resets:
-            self.w[j][idx] = np.where(side > 0, shock.w_right[j], shock.w_left[j])
-            self.stats.crossings += idx.size
+            k = shock.family
+            side_old, side_new = sides(k, shock, before)
+            keep = side_new == side_old
+            if count:
+                self.stats.absorbed += int((~keep).sum())
+            x[k], w[k], old_x[k] = x[k][keep], w[k][keep], old_x[k][keep]
+        positions = self._shock_x()
+        for sweep in range(2):
+            for index in range(len(self.shocks)):
+                self._update_shock(index, x, w, positions)
+            for shock, before in zip(self.shocks, old_shock_x, strict=True):
+                for j in range(self.system.families):
+                    if j == shock.family:
+                        continue
+                    side_old, side_new = sides(j, shock, before)
+                    crossed = side_new != side_old
+                    w[j][crossed] = np.where(side_new[crossed] > 0, shock.w_right[j], shock.w_left[j])
+                    if count and sweep == 0:
+                        self.stats.crossings += int(crossed.sum())
+        return x, w
 
     def _form_shocks(self) -> None:
         """Crossed (or coincident and converging) neighbours of one family become a shock."""
         m = self.system.families
-        chains = self._chains(self.x, self._shock_x())
+        chains = self._chains(self.x, self.w, self._shock_x())
         for k in range(m):
             x = self.x[k]
             if x.size < 2:
                 continue
-            lam = self.system.speeds(self._invariants_at(k, self.x, self._shock_x(), chains))[k]
+            lam = self.system.speeds(self._invariants_at(k, x, self.w[k], chains))[k]
             gap = np.diff(x)
             tol = 1e-12 * (1.0 + np.abs(x[1:]))
             hits = np.flatnonzero((gap < -tol) | ((gap <= tol) & (lam[:-1] > lam[1:])))
@@ -314,3 +345,216 @@ class SystemCPM:
             at = np.searchsorted(self.x[k], shock.x)
             self.x[k] = np.insert(self.x[k], at, [shock.x, shock.x])
             self.w[k] = np.insert(self.w[k], at, [shock.w_left[k], shock.w_right[k]])
+
+    # ------------------------------------------------------------------ time stepping
+    def _step(self, dt: float) -> None:
+        m = self.system.families
+        sx0 = self._shock_x()
+        chains = self._chains(self.x, self.w, sx0)
+        w0 = [self._invariants_at(k, self.x[k], self.w[k], chains) for k in range(m)]
+        lam0 = [self.system.speeds(w0[k])[k] for k in range(m)]
+        sig0 = np.array([s.sigma for s in self.shocks], dtype=float)
+        x_pred = [self.x[k] + dt * lam0[k] for k in range(m)]
+        for shock, position in zip(self.shocks, sx0 + dt * sig0, strict=True):
+            shock.x = float(position)
+        x_int, w_int = self._interact(self.x, sx0, x_pred, self.w, count=False)
+        sig1 = np.array([s.sigma for s in self.shocks], dtype=float)
+        chains = self._chains(x_int, w_int, self._shock_x())
+        w1 = [self._invariants_at(k, x_pred[k], self.w[k], chains) for k in range(m)]
+        lam1 = [self.system.speeds(w1[k])[k] for k in range(m)]
+        x_new = [self.x[k] + 0.5 * dt * (lam0[k] + lam1[k]) for k in range(m)]
+        w_new = self.w
+        if getattr(self.system, "friction", 0.0) > 0.0:
+            w_new = [self.system.relax(k, self.w[k], 0.5 * (w0[k] + w1[k]), dt) for k in range(m)]
+        for shock, position in zip(self.shocks, sx0 + 0.5 * dt * (sig0 + sig1), strict=True):
+            shock.x = float(position)
+        self.time += dt
+        self.stats.steps += 1
+        self.stats.particle_updates += sum(x.size for x in self.x) + len(self.shocks)
+        self.x, self.w = self._interact(self.x, sx0, x_new, w_new, count=True)
+        for k in range(m):  # keep coincident pairs (travelling jumps) exactly coincident
+            x = self.x[k]
+            near = np.flatnonzero(np.abs(np.diff(x)) <= 1e-12 * (1.0 + np.abs(x[1:])))
+            x[near + 1] = x[near]
+        self._dissolve_weak_shocks()
+        self._form_shocks()
+        order = [s.x for s in self.shocks]
+        if any(b < a for a, b in zip(order, order[1:], strict=False)):
+            raise PartflowError(f"two shock particles crossed at t = {self.time:g}; shock-shock "
+                                "interaction is not implemented")
+        self._walls()
+        self._manage()
+        for k in range(m):
+            if not (np.all(np.isfinite(self.x[k])) and np.all(np.isfinite(self.w[k]))):
+                raise SimulationBlowUpError(f"non-finite particle state in family {k} at t = {self.time:g}",
+                                            step=self.stats.steps, time=self.time)
+
+    def _walls(self) -> None:
+        """Remove particles that left; set the wall nodes; emit particles at the walls.
+
+        A jump that left through the wall during the step (a coincident pair or a shock of the
+        outgoing family) is answered by a coincident pair of the incoming family placed where its
+        characteristic has travelled since the jump reached the wall; so is a breakpoint of the
+        boundary law. Otherwise a particle is emitted at the wall when the gap exceeds
+        ``add_spacing``.
+        """
+        for at_left in (True, False):
+            edge = self.x_left if at_left else self.x_right
+            bc = self._boundary(at_left)
+            outside = [(x < edge) if at_left else (x > edge) for x in self.x]
+            leaving = [s for s in self.shocks if (s.x < edge if at_left else s.x > edge)]
+            elapsed = None
+            if not isinstance(bc, FreeBoundary):
+                k_out = 1 - self._incoming_family(at_left)
+                x_out, w_out = self.x[k_out], self.w[k_out]
+                lam_out = abs(float(self.system.speeds(self._wall_state(at_left, self.wall[at_left])[:, None])
+                                    [k_out, 0]))
+                gone = np.flatnonzero(outside[k_out])
+                for i in gone:
+                    j = i + 1 if at_left else i - 1
+                    if 0 <= j < x_out.size and abs(x_out[j] - x_out[i]) <= 1e-12 * (1.0 + abs(edge)) \
+                            and w_out[i] != w_out[j]:
+                        elapsed = abs(x_out[i] - edge) / max(lam_out, 1e-300)
+                for shock in leaving:
+                    elapsed = abs(shock.x - edge) / max(abs(shock.sigma), 1e-300)
+            self.shocks = [s for s in self.shocks if s not in leaving]
+            for k in range(self.system.families):
+                idx = np.flatnonzero(outside[k])
+                drop = idx[:-1] if at_left else idx[1:]
+                if drop.size:
+                    keep = np.ones(self.x[k].size, dtype=bool)
+                    keep[drop] = False
+                    self.x[k], self.w[k] = self.x[k][keep], self.w[k][keep]
+            if isinstance(bc, FreeBoundary):
+                continue
+            k_in = self._incoming_family(at_left)
+            old = self.wall[at_left]
+            new = bc.incoming(self._outgoing_at_wall(at_left), self.time, at_left)
+            self.wall[at_left] = new
+            on_break = any(abs(self.time - b) <= 1e-12 * max(1.0, abs(b)) for b in bc.breakpoints)
+            if (elapsed is not None or on_break) and new != old:
+                lam_in = abs(float(self.system.speeds(self._wall_state(at_left, new)[:, None])[k_in, 0]))
+                depth = 0.0 if elapsed is None else elapsed * lam_in
+                self._insert(k_in, edge + depth if at_left else edge - depth,
+                             [new, old] if at_left else [old, new])
+                self.stats.emissions += 2
+                continue
+            x_in = self.x[k_in]
+            if x_in.size == 0 or ((x_in[0] - edge) if at_left else (edge - x_in[-1])) > self.add_spacing:
+                self._insert(k_in, edge, [new])
+                self.stats.emissions += 1
+
+    def _wall_state(self, at_left: bool, incoming: float) -> np.ndarray:
+        w = np.empty(self.system.families)
+        k_in = self._incoming_family(at_left)
+        w[k_in] = incoming
+        w[1 - k_in] = self._outgoing_at_wall(at_left)
+        return w
+
+    def _insert(self, k: int, position: float, values: list[float]) -> None:
+        at = np.searchsorted(self.x[k], position, side="left" if position <= self.x_left else "right")
+        self.x[k] = np.insert(self.x[k], at, [position] * len(values))
+        self.w[k] = np.insert(self.w[k], at, values)
+
+    def _manage(self) -> None:
+        """Seed "Particle Management": midpoint additions in wide gaps, merges of close smooth pairs."""
+        sx = self._shock_x()
+        for k in range(self.system.families):
+            cx, cl, cr = self._chain(k, self.x, self.w, sx)
+            gap = np.diff(cx)
+            wide = np.flatnonzero(gap > self.add_spacing)
+            if wide.size:
+                mids = cx[wide] + 0.5 * gap[wide]
+                vals = 0.5 * (cr[wide] + cl[wide + 1])
+                self.x[k] = np.concatenate([self.x[k], mids])
+                self.w[k] = np.concatenate([self.w[k], vals])
+                order = np.argsort(self.x[k], kind="stable")
+                self.x[k], self.w[k] = self.x[k][order], self.w[k][order]
+                self.stats.additions += wide.size
+            x, w = self.x[k], self.w[k]
+            gaps = np.diff(x)
+            in_jump = np.zeros(x.size, dtype=bool)  # members of a coincident pair carry a jump
+            pair = np.flatnonzero((gaps <= 1e-12 * (1.0 + np.abs(x[1:]))) & (np.diff(w) != 0.0))
+            in_jump[pair] = in_jump[pair + 1] = True
+            close = (gaps < self.merge_spacing) & (np.abs(np.diff(w)) <= self.merge_jump) \
+                & ~in_jump[:-1] & ~in_jump[1:]
+            if np.any(close):
+                first = np.flatnonzero(close)
+                first = first[np.concatenate([[True], np.diff(first) > 1])]
+                if sx.size:  # never merge across a shock
+                    lo = np.searchsorted(sx, x[first], side="right")
+                    hi = np.searchsorted(sx, x[first + 1], side="left")
+                    first = first[lo == hi]
+                x = x.copy()
+                w = w.copy()
+                x[first] = 0.5 * (x[first] + x[first + 1])
+                w[first] = 0.5 * (w[first] + w[first + 1])
+                keep = np.ones(x.size, dtype=bool)
+                keep[first + 1] = False
+                self.x[k], self.w[k] = x[keep], w[keep]
+                self.stats.merges += first.size
+
+    def _time_step(self, t_end: float) -> float:
+        chains = self._chains(self.x, self.w, self._shock_x())
+        lam = [np.max(np.abs(self.system.speeds(self._invariants_at(k, self.x[k], self.w[k], chains))[k]),
+                      initial=0.0) for k in range(self.system.families)]
+        dt = self.cfl * self.add_spacing / max(max(lam), 1e-12)
+        dt = min(dt, t_end - self.time)
+        for bc in (self.left, self.right):
+            for b in bc.breakpoints:
+                if self.time < b - 1e-12 * max(1.0, abs(b)) and self.time + dt > b:
+                    dt = b - self.time
+        return dt
+
+    def advance(self, t_end: float, *, max_steps: int = 1_000_000) -> None:
+        """Advance to ``t_end``."""
+        t_end = check_real("t_end", t_end, low=self.time)
+        max_steps = check_integer("max_steps", max_steps, minimum=1)
+        for _ in range(max_steps):
+            if self.time >= t_end - 1e-13 * max(1.0, abs(t_end)):
+                self.time = max(self.time, t_end)
+                return
+            self._step(self._time_step(t_end))
+        raise SimulationBlowUpError(f"max_steps = {max_steps} reached at t = {self.time:g}",
+                                    step=self.stats.steps, time=self.time)
+
+    def run(self, times, trajectory: SystemTrajectory | None = None, probe: float | None = None
+            ) -> list[tuple[float, float]]:
+        """Advance through ``times``; record positions into ``trajectory``; return ``(h, v)`` at
+        ``probe`` (a position) after each time, if given."""
+        samples: list[tuple[float, float]] = []
+        for t in times:
+            self.advance(float(t))
+            if trajectory is not None:
+                trajectory.times.append(self.time)
+                trajectory.positions.append([x.copy() for x in self.x])
+                trajectory.shocks.append([(s.family, s.x) for s in self.shocks])
+            if probe is not None:
+                h, v = self.evaluate(np.array([float(probe)]))
+                samples.append((float(h[0]), float(v[0])))
+        return samples
+
+    def particle_count(self) -> int:
+        """Regular plus shock particles."""
+        return sum(x.size for x in self.x) + len(self.shocks)
+
+    def integrals(self) -> tuple[float, float]:
+        """Mass ``int e^h dx`` and momentum ``int e^h v dx`` of the interpolant over the domain,
+        exact for piecewise-linear ``h`` and ``v`` between all nodes."""
+        chains = self._chains(self.x, self.w, self._shock_x())
+        cuts = np.unique(np.concatenate([c[0] for c in chains] + [[self.x_left, self.x_right]]))
+        cuts = cuts[(cuts >= self.x_left) & (cuts <= self.x_right)]
+        a, b = cuts[:-1], cuts[1:]
+        wa = np.array([interpolate_nodes(cx, cl, cr, cx.size, a, 1) for cx, cl, cr in chains])
+        wb = np.array([interpolate_nodes(cx, cl, cr, cx.size, b, -1) for cx, cl, cr in chains])
+        ha, va = self.system.primitive(wa)
+        hb, vb = self.system.primitive(wb)
+        d = hb - ha
+        small = np.abs(d) < 1e-6
+        safe = np.where(small, 1.0, d)
+        e1 = np.where(small, 1.0 + d / 2 + d * d / 6, np.expm1(safe) / safe)
+        e2 = np.where(small, 0.5 + d / 3 + d * d / 8, (np.exp(safe) * (safe - 1.0) + 1.0) / (safe * safe))
+        length = b - a
+        mass = np.sum(length * np.exp(ha) * e1)
+        momentum = np.sum(length * np.exp(ha) * (va * e1 + (vb - va) * e2))
+        return float(mass), float(momentum)

@@ -9,13 +9,14 @@ The influence radius is ``re = support * h_p`` (``support = 3.1`` gives about 30
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 
 from partflow.mppm.mesh import MIN_CELLS, PressureMesh
 from partflow.mppm.particles import seed_lattice
-from partflow.mppm.solver import Problem, Settings, State, Stepper
+from partflow.mppm.solver import Callback, Problem, Settings, State, Stepper, load_state, run
 from partflow.mppm.walls import box_wall_particles
 from partflow.validation import check_integer, check_real
 
@@ -66,3 +67,20 @@ def initial_state(case: CavityCase) -> State:
 def setup(case: CavityCase, settings: Settings) -> tuple[Stepper, State]:
     """Stepper and initial state of the cavity ``case`` with ``settings``."""
     return Stepper(problem(case), settings), initial_state(case)
+
+
+def run_case(case: CavityCase, settings: Settings, t_end: float, directory: str | Path | None = None, *,
+             checkpoint_every: int = 1000, callback: Callback | None = None) -> tuple[Stepper, State]:
+    """Run ``case`` to ``t_end``; with ``directory``, checkpoint to ``directory/checkpoint.npz`` and
+    resume from it when it holds the same case and settings (a finished run is just loaded)."""
+    stepper, state = setup(case, settings)
+    checkpoint = None if directory is None else Path(directory) / "checkpoint.npz"
+    if checkpoint is not None and checkpoint.exists():
+        saved, meta = load_state(checkpoint)
+        if meta.get("case") == asdict(case) and meta.get("settings") == asdict(settings):
+            state = saved
+            if state.time >= t_end * (1.0 - 1e-12):
+                return stepper, state
+    run(stepper, state, t_end, checkpoint_path=checkpoint, checkpoint_every=checkpoint_every if checkpoint else 0,
+        meta={"case": asdict(case)}, callback=callback)
+    return stepper, state

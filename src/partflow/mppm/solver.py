@@ -13,8 +13,10 @@ One step from ``(r^n, u^n)``:
    ``u^{n+1} = u* - dt grad(p)/rho``, ``r^{n+1} = r* - dt^2 grad(p)/rho``;
 4. particles kept inside the box and managed (:func:`manage_particles`), then sorted by cell.
 
-The steady residual is ``max |u_face^{n+1} - u_face^n| / dt`` on the projected (divergence-free)
-face field: particle velocities change along paths even in a steady flow (Du/Dt != 0).
+The steady residual is ``max |u_face(t) - u_face(t - T)| / T`` on the projected (divergence-free)
+face field over windows of ``T = steady_window`` time units (particle velocities change along paths
+even in a steady flow, Du/Dt != 0, and the face field carries step-to-step noise from the moving
+cloud, so a per-step difference never settles).
 """
 
 from __future__ import annotations
@@ -77,12 +79,13 @@ class Settings:
     cfl: float = 0.5
     dt: float | None = None
     rho: float = 1.0
-    min_distance: float = 0.25
-    wall_margin: float = 0.25
-    max_per_cell: int = 3
+    min_distance: float = 0.5
+    wall_margin: float = 0.5
+    max_per_cell: int = 2
     max_condition: float = 1e8
     blowup_speed: float = 10.0
     solver_tolerance: float = 1e-8
+    steady_window: float = 1.0
 
     def __post_init__(self) -> None:
         check_choice("diffusion", self.diffusion, ("ps", "sd"))
@@ -95,6 +98,8 @@ class Settings:
         check_real("wall_margin", self.wall_margin, low=0.0, high=0.5, low_open=True)
         check_real("max_condition", self.max_condition, low=1.0)
         check_real("blowup_speed", self.blowup_speed, low=1.0)
+        check_real("solver_tolerance", self.solver_tolerance, low=0.0, high=1.0, low_open=True)
+        check_real("steady_window", self.steady_window, low=0.0, low_open=True)
 
 
 @dataclass
@@ -106,10 +111,14 @@ class State:
     u_face: np.ndarray
     v_face: np.ndarray
     pressure: np.ndarray
+    reference_u: np.ndarray | None = None
+    reference_v: np.ndarray | None = None
     time: float = 0.0
     step: int = 0
+    reference_time: float = 0.0
     residual: float = math.inf
     diffusion_seconds: float = 0.0
+    wall_seconds: float = 0.0
     history: list[tuple[float, ...]] = field(default_factory=list)
     removed: int = 0
     added: int = 0
@@ -189,6 +198,9 @@ class Stepper:
         dt = self.time_step(state, laplacian, t_end)
         u_star = self.diffuse(state.velocities, laplacian, dt, state.step + 1, state.time)
         state.diffusion_seconds += wallclock.perf_counter() - started
+        if not np.all(np.isfinite(u_star)):
+            raise SimulationBlowUpError("the intermediate velocity u* is not finite", step=state.step + 1,
+                                        time=state.time)
         r_star = state.positions + dt * u_star
         keep_inside(r_star, mesh.lower, mesh.upper, margin)
         walls = problem.walls
@@ -200,7 +212,6 @@ class Stepper:
         velocities = u_star - dt / settings.rho * gradient
         positions = r_star - dt * dt / settings.rho * gradient
         keep_inside(positions, mesh.lower, mesh.upper, margin)
-        residual = max(np.abs(u_face - state.u_face).max(), np.abs(v_face - state.v_face).max()) / dt
         positions, velocities, counts = manage_particles(
             positions, velocities, mesh.lower, mesh.upper, problem.spacing, settings.min_distance * problem.spacing,
             settings.max_per_cell, self.sample)
@@ -209,7 +220,12 @@ class Stepper:
         state.u_face, state.v_face, state.pressure = u_face, v_face, pressure
         state.time += dt
         state.step += 1
-        state.residual = float(residual)
+        if state.reference_u is None:
+            state.reference_u, state.reference_v, state.reference_time = u_face, v_face, state.time
+        elif state.time - state.reference_time >= settings.steady_window * (1.0 - 1e-9):
+            change = max(np.abs(u_face - state.reference_u).max(), np.abs(v_face - state.reference_v).max())
+            state.residual = float(change / (state.time - state.reference_time))
+            state.reference_u, state.reference_v, state.reference_time = u_face, v_face, state.time
         state.removed += counts.close_pairs + counts.crowded
         state.added += counts.added
         speed = float(np.abs(velocities).max()) if np.all(np.isfinite(velocities)) else math.inf
@@ -233,13 +249,14 @@ def check_blowup(state: State, problem: Problem, settings: Settings, checkpoint:
             f"last checkpoint: {checkpoint or 'none written'}", step=state.step, time=state.time, checkpoint=checkpoint)
 
 
-STATE_ARRAYS = ("positions", "velocities", "u_face", "v_face", "pressure")
-STATE_SCALARS = ("time", "step", "residual", "diffusion_seconds", "removed", "added")
+STATE_ARRAYS = ("positions", "velocities", "u_face", "v_face", "pressure", "reference_u", "reference_v")
+STATE_SCALARS = ("time", "step", "reference_time", "residual", "diffusion_seconds", "wall_seconds", "removed",
+                 "added")
 
 
 def save_state(path: str | Path, state: State, meta: dict[str, object]) -> Path:
     """Checkpoint ``state`` with the case/settings ``meta`` (see :func:`partflow.io.save_checkpoint`)."""
-    arrays = {name: getattr(state, name) for name in STATE_ARRAYS}
+    arrays = {name: getattr(state, name) for name in STATE_ARRAYS if getattr(state, name) is not None}
     arrays["history"] = state.history_array()
     scalars = {name: getattr(state, name) for name in STATE_SCALARS}
     return save_checkpoint(path, arrays, {"state": scalars, **meta})
@@ -249,7 +266,7 @@ def load_state(path: str | Path) -> tuple[State, dict[str, object]]:
     """Inverse of :func:`save_state`: ``(state, meta)``."""
     arrays, meta = load_checkpoint(path)
     scalars = meta.pop("state")
-    state = State(**{name: arrays[name] for name in STATE_ARRAYS}, **scalars)  # type: ignore[arg-type]
+    state = State(**{name: arrays.get(name) for name in STATE_ARRAYS}, **scalars)  # type: ignore[arg-type]
     state.history = [tuple(row) for row in arrays["history"].tolist()]
     return state, meta
 
@@ -262,7 +279,8 @@ def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float
     Every ``checkpoint_every`` steps (0: never) and at the end the state is written to
     ``checkpoint_path`` with ``meta``. A non-finite field, a speed above the blow-up limit or a
     degenerate SD neighbourhood stops the run with :class:`SimulationBlowUpError` naming the step
-    and time and the last checkpoint (which is kept). ``callback(state)`` runs after every step.
+    and time (the time at the start of the failing step) and the last checkpoint (which is kept).
+    ``callback(state)`` runs after every step.
     """
     t_end = check_real("t_end", t_end, low=0.0, low_open=True)
     if steady_tolerance is not None:
@@ -272,13 +290,15 @@ def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float
     settings_meta = {"settings": asdict(stepper.settings), **(meta or {})}
     last_checkpoint: str | None = None
     while state.time < t_end * (1.0 - 1e-12):
+        started = wallclock.perf_counter()
         try:
             stepper.advance(state, t_end)
-        except DegenerateNeighbourhoodError as error:
+        except (DegenerateNeighbourhoodError, SimulationBlowUpError) as error:
             raise SimulationBlowUpError(
-                f"run stopped at step {state.step + 1}, t = {state.time:.6g}: {error}; last checkpoint: "
+                f"run blew up at step {state.step + 1}, t = {state.time:.6g}: {error}; last checkpoint: "
                 f"{last_checkpoint or 'none written'}", step=state.step + 1, time=state.time,
                 checkpoint=last_checkpoint) from error
+        state.wall_seconds += wallclock.perf_counter() - started
         check_blowup(state, stepper.problem, stepper.settings, last_checkpoint)
         if callback is not None:
             callback(state)

@@ -19,7 +19,8 @@ def _check_cloud(positions: object, box: Box, minimum: int = 1) -> np.ndarray:
     pts = check_finite_array("positions", positions, ndim=2)
     if pts.shape[1] != box.dimension:
         raise InvalidArgumentError(
-            f"positions has {pts.shape[1]} column(s) but the box is {box.dimension}-D; expected shape (n, {box.dimension})")
+            f"positions has {pts.shape[1]} column(s) but the box is {box.dimension}-D; "
+            f"expected shape (n, {box.dimension})")
     if pts.shape[0] < minimum:
         raise InvalidArgumentError(f"positions holds {pts.shape[0]} particle(s); at least {minimum} are needed")
     if any(box.periodic):

@@ -24,10 +24,11 @@ def explicit_diffusion(indptr, indices, data, nf, values, a, out):
         out[i, 1] = values[i, 1] + a * s1
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def _apply(indptr, indices, data, nf, a, x, out):
-    """``out = (I - a L_ff) x``."""
-    for i in nb.prange(nf):
+    """``out = (I - a L_ff) x`` (serial: called once or twice per iteration, where a parallel region's
+    start-up and a descheduled thread on a shared machine cost more than the loop)."""
+    for i in range(nf):
         acc = 0.0
         for s in range(indptr[i], indptr[i + 1]):
             j = indices[s]

@@ -1,0 +1,33 @@
+"""Benchmark fixtures: thread-count control and particle clouds cached per size."""
+
+from functools import lru_cache
+
+import numba
+import numpy as np
+import pytest
+
+from partflow.arrangements import perturbed_lattice
+from partflow.operators import Box
+
+#: Particle counts of the operator benchmarks (1e4, 1e5, 1e6 particles: n_C^2 with n_C = 100, 316, 1000).
+SIDES = (100, 316, 1000)
+#: re = 3.1 spacings gives about 30 neighbours per particle in 2-D.
+RE_FACTOR = 3.1
+
+
+@lru_cache(maxsize=4)
+def cloud(side: int) -> tuple[np.ndarray, float, Box]:
+    """The alpha = 0.3 perturbed lattice (seed 1), its re and the periodic unit square."""
+    return perturbed_lattice(side, 0.3, 1, 2), RE_FACTOR / side, Box.unit(2, periodic=True)
+
+
+@pytest.fixture(params=[1, 2], ids=lambda t: f"threads{t}")
+def threads(request):
+    """Run the benchmark with 1 and with 2 numba threads (capped at what the machine has)."""
+    wanted = min(request.param, numba.config.NUMBA_NUM_THREADS)
+    if wanted < request.param:
+        pytest.skip(f"only {numba.config.NUMBA_NUM_THREADS} numba thread(s) available")
+    previous = numba.get_num_threads()
+    numba.set_num_threads(wanted)
+    yield wanted
+    numba.set_num_threads(previous)

@@ -1,0 +1,44 @@
+"""nox sessions: tests, verify (quick by default, ``-- --full`` for the seed's ranges), benchmarks, lint."""
+
+import os
+
+import nox
+
+nox.options.sessions = ["tests", "verify"]
+nox.options.reuse_existing_virtualenvs = True
+PYTHON = "3.11"
+
+
+def _environment() -> dict[str, str]:
+    return {"NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS", str(os.cpu_count() or 1)),
+            "MPLBACKEND": "Agg"}
+
+
+@nox.session(python=PYTHON)
+def tests(session: nox.Session) -> None:
+    """Unit, property and reproduction tests."""
+    session.install("-e", ".[test]")
+    session.run("pytest", "tests", "-q", *session.posargs, env=_environment())
+
+
+@nox.session(python=PYTHON)
+def verify(session: nox.Session) -> None:
+    """Run every verification study and write reports/ (quick size; pass -- --full for the full ranges)."""
+    session.install("-e", ".")
+    session.run("partflow", "verify", *session.posargs, env=_environment())
+
+
+@nox.session(python=PYTHON)
+def benchmarks(session: nox.Session) -> None:
+    """pytest-benchmark suite; writes reports/benchmarks.md."""
+    session.install("-e", ".[test]")
+    session.run("pytest", "benchmarks", "-q", "--benchmark-json=reports/benchmarks.json",
+                "--benchmark-columns=median,min,max,rounds", *session.posargs, env=_environment())
+    session.run("python", "benchmarks/report.py", "reports/benchmarks.json", "reports/benchmarks.md")
+
+
+@nox.session(python=PYTHON)
+def lint(session: nox.Session) -> None:
+    """ruff over the package, the harness, the tests and the benchmarks."""
+    session.install("ruff")
+    session.run("ruff", "check", "src", "verification", "tests", "benchmarks", "noxfile.py")

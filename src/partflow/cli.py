@@ -1,0 +1,54 @@
+"""Command-line interface: ``partflow verify`` and ``partflow run CASE``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _add_run_commands(run_parsers: argparse._SubParsersAction) -> None:
+    """Register the cases of the solver packages that provide a CLI."""
+    for module, function in (("partflow.cli_mppm", "add_mppm_commands"), ("partflow.cli_cpm", "add_cpm_commands")):
+        try:
+            imported = __import__(module, fromlist=[function])
+        except ModuleNotFoundError as error:
+            if error.name != module:
+                raise
+            continue
+        getattr(imported, function)(run_parsers)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="partflow", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+    verify = commands.add_parser("verify", help="run verification studies and write reports")
+    verify.add_argument("--study", action="append", default=[], metavar="NAME",
+                        help="study to run (repeatable); default: all")
+    verify.add_argument("--full", action="store_true", help="run the seed's full ranges (slower)")
+    verify.add_argument("--out", type=Path, default=Path("reports"), help="output folder (default: reports)")
+    commands.add_parser("studies", help="list the verification studies")
+    run = commands.add_parser("run", help="run one case")
+    _add_run_commands(run.add_subparsers(dest="case", required=True))
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command in ("verify", "studies"):
+        try:
+            from verification import runner
+        except ModuleNotFoundError:
+            parser.error("the verification harness is not installed; install partflow from its source tree")
+        if args.command == "studies":
+            runner.load_studies()
+            for name, (report, function) in sorted(runner.STUDIES.items()):
+                print(f"{name:24s} reports/{report}.md  {(function.__doc__ or '').strip().splitlines()[0]}")
+            return 0
+        return runner.run(args.study, args.full, args.out)
+    return int(args.handler(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

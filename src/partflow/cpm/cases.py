@@ -1,0 +1,292 @@
+"""The seed's CPM test cases, each runnable by CPM, UD and Van Leer against its exact solution.
+
+Used by the verification studies (``verification/studies/cpm.py``), the benchmarks and the CLI.
+Every runner returns a :class:`CaseResult` with the error in the L1 norm: for CPM the
+interpolant sampled at ``samples`` midpoints of the evaluation interval, for the finite-volume
+schemes ``sum_i |U_i - u(x_i)| dx`` over the cells in the interval (both second-order
+consistent on smooth data); for systems the sum of the L1 errors of ``h`` and ``v``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from partflow.cpm.boundaries import constant_head, valve_closure
+from partflow.cpm.scalar import BURGERS, ScalarCPM, ScalarLaw, Trajectory, linear_advection, sample_particles
+from partflow.cpm.system_cpm import SystemCPM, SystemTrajectory
+from partflow.cpm.systems import IsothermalSystem, LinearAcousticSystem
+from partflow.exact.burgers import burgers_linear_profile, burgers_riemann, burgers_sine
+from partflow.exact.isothermal import isothermal_riemann
+from partflow.exact.water_hammer import linear_water_hammer
+from partflow.fv.hyperbolic1d import ScalarFVLaw, SystemFVLaw, solve_fv
+from partflow.validation import check_choice, check_integer, check_real
+
+METHODS = ("cpm", "upwind", "vanleer")
+
+
+@dataclass
+class CaseResult:
+    """One run: method, size (particles incl. shock particles at the end, or cells), error, time."""
+
+    case: str
+    method: str
+    size: int
+    l1: float
+    cpu_seconds: float
+    x: np.ndarray
+    solution: np.ndarray
+    exact: np.ndarray
+    shock_positions: list[float] = field(default_factory=list)
+    exact_shock_positions: list[float] = field(default_factory=list)
+    trajectory: Trajectory | SystemTrajectory | None = None
+    extra: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ScalarCase:
+    """A scalar test: law, domain, initial data and exact solution at ``t_end``."""
+
+    name: str
+    law: ScalarLaw
+    x_left: float
+    x_right: float
+    t_end: float
+    initial: Callable[[np.ndarray], np.ndarray]
+    exact: Callable[[np.ndarray, float], np.ndarray]
+    jumps: tuple[float, ...] = ()
+    periodic: bool = False
+    inflow_left: float | None = None
+    evaluation: tuple[float, float] | None = None
+    exact_shocks: Callable[[float], list[float]] | None = None
+
+
+def _pulse(x: np.ndarray) -> np.ndarray:
+    y = np.mod(x, 1.0)
+    return np.where((y > 0.25) & (y < 0.5), 1.0, 0.0) + np.exp(-200.0 * (y - 0.75) ** 2)
+
+
+SCALAR_CASES: dict[str, ScalarCase] = {
+    "advection": ScalarCase(
+        "advection", linear_advection(1.0), 0.0, 1.0, 1.25, _pulse,
+        lambda x, t: _pulse(x - t), jumps=(0.25, 0.5), periodic=True),
+    "linear": ScalarCase(
+        "linear", BURGERS, -1.0, 1.0, 0.5, lambda x: -x, lambda x, t: burgers_linear_profile(x, t),
+        evaluation=(-0.5, 0.5)),
+    "step": ScalarCase(
+        "step", BURGERS, -1.0, 1.0, 0.5, lambda x: np.where(x < -0.5, 1.0, 0.5),
+        lambda x, t: burgers_riemann(x, t, u_left=1.0, u_right=0.5, x0=-0.5), jumps=(-0.5,),
+        inflow_left=1.0, exact_shocks=lambda t: [-0.5 + 0.75 * t]),
+    "sine": ScalarCase(
+        "sine", BURGERS, 0.0, 1.0, 0.3, lambda x: np.sin(2.0 * math.pi * x), burgers_sine, periodic=True,
+        exact_shocks=lambda t: [0.5] if t > 1.0 / (2.0 * math.pi) else []),
+}
+
+
+def _fv_ghosts(case: ScalarCase) -> dict[str, object]:
+    if case.periodic:
+        return {"periodic": True}
+    if case.name == "linear":  # exact Dirichlet data
+        return {"left": lambda w, t: np.array([case.exact(np.array([case.x_left]), t)[0]]),
+                "right": lambda w, t: np.array([case.exact(np.array([case.x_right]), t)[0]])}
+    return {}
+
+
+def _fv_shock_positions(x: np.ndarray, u: np.ndarray, guesses: list[float]) -> list[float]:
+    """Where the cell values cross the mean of the neighbouring plateaus, nearest each guess."""
+    found = []
+    for guess in guesses:
+        i = int(np.argmin(np.abs(x - guess)))
+        lo, hi = max(i - 20, 0), min(i + 20, x.size - 1)
+        mid = 0.5 * (u[lo] + u[hi])
+        s = np.flatnonzero(np.diff(np.sign(u[lo:hi + 1] - mid)) != 0)
+        if s.size == 0:
+            found.append(float("nan"))
+            continue
+        j = lo + s[np.argmin(np.abs(x[lo + s] - guess))]
+        found.append(float(x[j] + (mid - u[j]) * (x[j + 1] - x[j]) / (u[j + 1] - u[j])))
+    return found
+
+
+def run_scalar_case(name: str, method: str, size: int, *, samples: int = 20_000,
+                    record: int = 0) -> CaseResult:
+    """Run scalar case ``name`` with ``size`` initial particles (CPM) or cells (UD, Van Leer).
+
+    CPM set-up: uniform particles, ``add_spacing = 2 L/size``, ``merge_spacing = add_spacing/10``,
+    ``merge_jump = 1 %`` of the data range, ``dt_max = add_spacing/(2 max|f'|)`` and steps cut at
+    every collision of neighbours. FV: CFL 0.8. ``record > 0`` keeps that many trajectory frames.
+    """
+    case = SCALAR_CASES[check_choice("case", name, tuple(SCALAR_CASES))]
+    method = check_choice("method", method, METHODS)
+    size = check_integer("size", size, minimum=4)
+    lo, hi = case.evaluation or (case.x_left, case.x_right)
+    xq = lo + (hi - lo) * (np.arange(samples) + 0.5) / samples
+    exact_shocks = case.exact_shocks(case.t_end) if case.exact_shocks else []
+    start = time.perf_counter()
+    if method == "cpm":
+        x, u, shocks = sample_particles(case.law, case.initial, case.x_left, case.x_right, size,
+                                        periodic=case.periodic, jumps=case.jumps)
+        spacing = (case.x_right - case.x_left) / size
+        solver = ScalarCPM(case.law, x, u, x_left=case.x_left, x_right=case.x_right,
+                           add_spacing=2.0 * spacing, shocks=shocks, inflow_left=case.inflow_left,
+                           boundary="periodic" if case.periodic else "open")
+        trajectory = Trajectory() if record else None
+        solver.run(np.linspace(0.0, case.t_end, record + 1)[1:] if record else [case.t_end], trajectory)
+        cpu = time.perf_counter() - start
+        solution = solver.evaluate(xq)
+        exact = case.exact(xq, case.t_end)
+        l1 = float(np.mean(np.abs(solution - exact)) * (hi - lo))
+        stats = solver.stats
+        return CaseResult(name, method, solver.n, l1, cpu, xq, solution[None], exact[None],
+                          [s[0] for s in solver.shocks()], exact_shocks, trajectory,
+                          {"particle_updates": stats.particle_updates, "steps": stats.steps,
+                           "additions": stats.additions, "merges": stats.merges,
+                           "initial_particles": size})
+    result = solve_fv(ScalarFVLaw(case.law), lambda x: case.initial(x)[None], x_left=case.x_left,
+                      x_right=case.x_right, cells=size, t_end=case.t_end, scheme=method, **_fv_ghosts(case))
+    cpu = time.perf_counter() - start
+    inside = (result.centres >= lo) & (result.centres <= hi)
+    xc = result.centres[inside]
+    exact = case.exact(xc, case.t_end)
+    solution = result.primitive[0, inside]
+    l1 = float(np.sum(np.abs(solution - exact)) * (case.x_right - case.x_left) / size)
+    return CaseResult(name, method, size, l1, cpu, xc, solution[None], exact[None],
+                      _fv_shock_positions(xc, solution, exact_shocks), exact_shocks, None,
+                      {"steps": result.steps})
+
+
+SHOCK_TUBES = {"tube1": (2.0, 0.0, 1.0, 0.0), "tube2": (1.0, 0.0, 1.0, -1.0), "tube3": (1.0, -1.0, 1.0, 0.0)}
+
+
+def run_shock_tube(name: str, method: str, size: int, *, t_end: float = 0.25, samples: int = 20_000,
+                   record: int = 0) -> CaseResult:
+    """Seed "Shock Tube Problem (1)-(3)": ``(h_L, v_L | h_R, v_R)`` at ``x = 0.5`` on ``[0, 1]``,
+    free (transmissive) ends, isothermal system without friction, compared at ``t_end`` (before
+    any wave reaches an end). CPM: ``size`` uniform particles per family, ``add_spacing = 1/(size-1)``,
+    Heun steps at CFL 0.5 on ``add_spacing``; the initial jump is split with the Riemann middle state."""
+    hl, vl, hr, vr = SHOCK_TUBES[check_choice("tube", name, tuple(SHOCK_TUBES))]
+    method = check_choice("method", method, METHODS)
+    size = check_integer("size", size, minimum=4)
+    t_end = check_real("t_end", t_end, low=0.0, low_open=True)
+    system = IsothermalSystem()
+    exact = isothermal_riemann(hl, vl, hr, vr, 0.5)
+    exact_shocks = [0.5 + s * t_end for s in exact.shock_speeds if s is not None]
+
+    def h0(x: np.ndarray) -> np.ndarray:
+        return np.where(x < 0.5, hl, hr)
+
+    def v0(x: np.ndarray) -> np.ndarray:
+        return np.where(x < 0.5, vl, vr)
+
+    start = time.perf_counter()
+    if method == "cpm":
+        solver = SystemCPM.from_profile(system, h0, v0, x_left=0.0, x_right=1.0, count=size, jumps=(0.5,),
+                                        add_spacing=1.0 / (size - 1))
+        mass0, momentum0 = solver.integrals()
+        trajectory = SystemTrajectory() if record else None
+        solver.run(np.linspace(0.0, t_end, record + 1)[1:] if record else [t_end], trajectory)
+        cpu = time.perf_counter() - start
+        xq = (np.arange(samples) + 0.5) / samples
+        h, v = solver.evaluate(xq)
+        he, ve = exact.sample(xq, t_end)
+        l1 = float(np.mean(np.abs(h - he) + np.abs(v - ve)))
+        mass, momentum = solver.integrals()
+        # flux balance through the ends (constant end states): d/dt int U = F(U_L) - F(U_R)
+        fl = system.flux(system.conservative(np.array([hl]), np.array([vl])))[:, 0]
+        fr = system.flux(system.conservative(np.array([hr]), np.array([vr])))[:, 0]
+        return CaseResult(name, method, solver.particle_count(), l1, cpu, xq, np.array([h, v]),
+                          np.array([he, ve]), [s.x for s in solver.shocks], exact_shocks, trajectory,
+                          {"mass_balance": mass - mass0 - t_end * (fl[0] - fr[0]),
+                           "momentum_balance": momentum - momentum0 - t_end * (fl[1] - fr[1]),
+                           "initial_particles": 2 * size, "steps": solver.stats.steps})
+    result = solve_fv(SystemFVLaw(system), lambda x: np.array([h0(x), v0(x)]), x_left=0.0, x_right=1.0,
+                      cells=size, t_end=t_end, scheme=method)
+    cpu = time.perf_counter() - start
+    he, ve = exact.sample(result.centres, t_end)
+    l1 = float(np.sum(np.abs(result.primitive[0] - he) + np.abs(result.primitive[1] - ve)) / size)
+    return CaseResult(name, method, size, l1, cpu, result.centres, result.primitive, np.array([he, ve]),
+                      _fv_shock_positions(result.centres, result.primitive[0], exact_shocks), exact_shocks,
+                      None, {"steps": result.steps})
+
+
+def reservoir_ghost(head: float) -> Callable[[np.ndarray, float], np.ndarray]:
+    """FV ghost state at a reservoir: ``w-`` from the first cell, ``h = h_B``, ``v = h_B - 2 w-``."""
+    def ghost(w: np.ndarray, t: float) -> np.ndarray:
+        w_minus = 0.5 * (w[0] - w[1])
+        return np.array([head, head - 2.0 * w_minus])
+    return ghost
+
+
+def valve_ghost(velocity: Callable[[float], float]) -> Callable[[np.ndarray, float], np.ndarray]:
+    """FV ghost state at a valve: ``w+`` from the last cell, ``v = v_B(t)``, ``h = 2 w+ - v_B``."""
+    def ghost(w: np.ndarray, t: float) -> np.ndarray:
+        vb = float(velocity(t))
+        return np.array([w[0] + w[1] - vb, vb])
+    return ghost
+
+
+def run_valve(method: str, size: int, *, v0: float = 1e-3, closure_time: float = 0.0, t0: float = 0.1,
+              system: str = "linear", t_end: float = 12.0, sample_interval: float = 2e-3,
+              record: int = 0) -> CaseResult:
+    """Seed "Sudden Valve Closure" / "Valve Closure Over Finite Time" on ``[0, 1]`` without friction:
+    ``h(x, 0) = 0``, ``v(x, 0) = v0``; reservoir ``h(0, t) = 0``; valve ``v(1, t)`` from
+    :func:`valve_closure` (sudden at ``t0`` if ``closure_time = 0``, else the cosine law).
+    ``system``: ``"linear"`` (linear water hammer) or ``"isothermal"`` (the seed's system).
+    Returns the head history at the valve, sampled every ``sample_interval`` at
+    ``t = (k + 1/2) sample_interval``, against the exact linear solution; ``l1`` is
+    ``mean |h - h_exact| / v0`` over the samples. CPM: ``size`` particles per family,
+    ``add_spacing = 1/(size - 1)``, CFL 0.5; FV: characteristic ghost cells, CFL 0.8."""
+    method = check_choice("method", method, METHODS)
+    size = check_integer("size", size, minimum=4)
+    v0 = check_real("v0", v0, low=0.0, low_open=True)
+    model = {"linear": LinearAcousticSystem, "isothermal": IsothermalSystem}[
+        check_choice("system", system, ("linear", "isothermal"))]()
+    valve = valve_closure(v0, t0, closure_time)
+    times = (np.arange(int(t_end / sample_interval)) + 0.5) * sample_interval
+    start = time.perf_counter()
+    trajectory = None
+    if method == "cpm":
+        solver = SystemCPM.from_profile(model, lambda x: 0.0 * x, lambda x: v0 + 0.0 * x, x_left=0.0,
+                                        x_right=1.0, count=size, add_spacing=1.0 / (size - 1),
+                                        left=constant_head(0.0), right=valve, merge_jump=1e-6 * v0)
+        head = np.array([hv[0] for hv in solver.run(times, probe=1.0)])
+        if record:
+            trajectory = SystemTrajectory()
+            replay = SystemCPM.from_profile(model, lambda x: 0.0 * x, lambda x: v0 + 0.0 * x, x_left=0.0,
+                                            x_right=1.0, count=size, add_spacing=1.0 / (size - 1),
+                                            left=constant_head(0.0), right=valve, merge_jump=1e-6 * v0)
+            replay.run(np.linspace(0.0, t_end, record + 1)[1:], trajectory)
+        count = solver.particle_count()
+    else:
+        result = solve_fv(SystemFVLaw(model), lambda x: np.array([0.0 * x, v0 + 0.0 * x]), x_left=0.0,
+                          x_right=1.0, cells=size, t_end=t_end, scheme=method, left=reservoir_ghost(0.0),
+                          right=valve_ghost(valve.velocity), probe_cell=size - 1)
+        t_hist = np.array([0.0] + [t for t, _ in result.history])
+        last = np.array([[0.0, v0]] + [w for _, w in result.history])
+        wall = last[:, 0] + last[:, 1] - np.array([valve.velocity(t) for t in t_hist])
+        head = np.interp(times, t_hist, wall)
+        count = size
+    cpu = time.perf_counter() - start
+    exact = np.array([linear_water_hammer(np.array([1.0]), float(t), h_reservoir=0.0, v_initial=v0,
+                                          valve_velocity=lambda tb: np.array([valve.velocity(float(s))
+                                                                              for s in tb]))[0][0]
+                      for t in times])
+    l1 = float(np.mean(np.abs(head - exact)) / v0)
+    return CaseResult("valve", method, count, l1, cpu, times, head[None], exact[None], [], [], trajectory,
+                      {"max_error": float(np.max(np.abs(head - exact)) / v0)})
+
+
+def head_rise_and_period(times: np.ndarray, head: np.ndarray, v0: float, t0: float) -> tuple[float, float]:
+    """Joukowsky rise ``mean(h)/v0`` over ``(t0 + 0.2, t0 + 1.8)`` (the first plateau) and the period:
+    the mean spacing of the upward crossings of the mean head ``h = 0`` (from ``h < 0`` to ``h > 0``,
+    located by linear interpolation between samples)."""
+    plateau = (times > t0 + 0.2) & (times < t0 + 1.8)
+    rise = float(np.mean(head[plateau]) / v0)
+    up = np.flatnonzero((head[:-1] < 0.0) & (head[1:] >= 0.0))
+    crossings = times[up] - head[up] * (times[up + 1] - times[up]) / (head[up + 1] - head[up])
+    period = float(np.mean(np.diff(crossings))) if crossings.size >= 2 else float("nan")
+    return rise, period

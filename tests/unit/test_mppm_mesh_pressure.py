@@ -1,0 +1,84 @@
+"""Pressure mesh and the five-point pressure equation (DCT and cached splu)."""
+
+import numpy as np
+import pytest
+
+from partflow.errors import InvalidArgumentError
+from partflow.mppm.mesh import PressureMesh
+from partflow.mppm.pressure import PressureSolver
+
+
+def random_faces(mesh, rng):
+    u = rng.normal(size=(mesh.nx + 1, mesh.ny))
+    v = rng.normal(size=(mesh.nx, mesh.ny + 1))
+    u[~mesh.open_x_faces()] = 0.0
+    v[~mesh.open_y_faces()] = 0.0
+    return u, v
+
+
+@pytest.mark.parametrize("method", ["dct", "splu"])
+def test_projection_removes_divergence(method):
+    mesh = PressureMesh(12, 9, upper=(1.0, 0.7))
+    solver = PressureSolver(mesh, method)
+    u, v = random_faces(mesh, np.random.default_rng(3))
+    pressure, u_new, v_new = solver.project(u, v, dt=0.05)
+    assert np.abs(mesh.divergence(u_new, v_new)).max() < 1e-12
+    assert abs(pressure.mean()) < 1e-12
+
+
+def test_dct_and_splu_agree():
+    mesh = PressureMesh(16, 10)
+    u, v = random_faces(mesh, np.random.default_rng(4))
+    netflow = mesh.divergence(u, v)
+    p_dct = PressureSolver(mesh, "dct").solve(netflow, 0.1)
+    p_lu = PressureSolver(mesh, "splu").solve(netflow, 0.1)
+    assert np.abs(p_dct - p_lu).max() < 1e-10
+
+
+def test_blocked_cells_use_splu_and_project():
+    blocked = np.zeros((16, 8), dtype=bool)
+    blocked[:5, :3] = True
+    mesh = PressureMesh(16, 8, upper=(2.0, 1.0), blocked=blocked)
+    solver = PressureSolver(mesh)
+    assert solver.method == "splu"
+    u, v = random_faces(mesh, np.random.default_rng(5))
+    _, u_new, v_new = solver.project(u, v, 0.1)
+    assert np.abs(mesh.divergence(u_new, v_new)[mesh.fluid]).max() < 1e-12
+    assert np.all(u_new[~mesh.open_x_faces()] == u[~mesh.open_x_faces()])
+
+
+def test_second_order_pressure_for_a_smooth_source():
+    errors = []
+    for n in (16, 32, 64):
+        mesh = PressureMesh(n, n)
+        x, y = np.meshgrid(mesh.x_centres(), mesh.y_centres(), indexing="ij")
+        exact = np.cos(np.pi * x) * np.cos(2 * np.pi * y)
+        lap = -5 * np.pi**2 * exact
+        p = PressureSolver(mesh).solve(lap * mesh.dx * mesh.dy, dt=1.0)
+        errors.append(np.abs(p - exact).max())
+    assert errors[1] / errors[2] > 3.5
+
+
+@pytest.mark.parametrize("kwargs", [dict(nx=3, ny=8), dict(nx=8, ny=2), dict(nx=8, ny=8, upper=(0.0, 1.0)),
+                                    dict(nx=8, ny=8, blocked=np.ones((8, 8), bool)),
+                                    dict(nx=8, ny=8, blocked=np.zeros((4, 4), bool))])
+def test_bad_mesh_arguments(kwargs):
+    with pytest.raises(InvalidArgumentError):
+        PressureMesh(**kwargs)
+
+
+def test_bad_pressure_arguments():
+    mesh = PressureMesh(8, 8)
+    with pytest.raises(InvalidArgumentError):
+        PressureSolver(mesh, "multigrid")
+    blocked = np.zeros((8, 8), bool)
+    blocked[0, 0] = True
+    with pytest.raises(InvalidArgumentError):
+        PressureSolver(PressureMesh(8, 8, blocked=blocked), "dct")
+    solver = PressureSolver(mesh)
+    with pytest.raises(InvalidArgumentError):
+        solver.solve(np.zeros((8, 8)), dt=0.0)
+    with pytest.raises(InvalidArgumentError):
+        solver.solve(np.zeros((7, 8)), dt=0.1)
+    with pytest.raises(InvalidArgumentError):
+        solver.solve(np.full((8, 8), np.nan), dt=0.1)

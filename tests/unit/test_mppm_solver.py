@@ -1,0 +1,109 @@
+"""MPPM solver: stepping, checkpoint/resume equivalence, blow-up and argument errors."""
+
+import numpy as np
+import pytest
+
+from partflow.errors import InvalidArgumentError, SimulationBlowUpError
+from partflow.mppm.cavity import CavityCase, setup
+from partflow.mppm.solver import Settings, load_state, run
+
+
+class Killed(Exception):
+    pass
+
+
+def small(diffusion="sd", reynolds=100.0, **settings):
+    return setup(CavityCase(reynolds=reynolds, cells=8), Settings(diffusion=diffusion, **settings))
+
+
+@pytest.mark.parametrize("diffusion", ["ps", "sd"])
+def test_short_run_is_finite_and_divergence_free(diffusion):
+    stepper, state = small(diffusion)
+    run(stepper, state, 0.5)
+    mesh = stepper.problem.mesh
+    assert state.time == pytest.approx(0.5)
+    assert np.all(np.isfinite(state.velocities))
+    assert np.abs(mesh.divergence(state.u_face, state.v_face)).max() < 1e-12
+    assert np.all((state.positions > 0) & (state.positions < 1))
+    assert state.history_array().shape == (state.step, 7)
+    assert state.history_array()[-1, 3] > 0  # the lid drives a return flow
+
+
+def test_killed_and_resumed_run_matches_uninterrupted_run(tmp_path):
+    stepper, state = small()
+    reference = run(stepper, state, 1.2)
+
+    stepper, state = small()
+    checkpoint = tmp_path / "checkpoint.npz"
+
+    def kill(current):
+        if current.step == 13:
+            raise Killed
+
+    with pytest.raises(Killed):
+        run(stepper, state, 1.2, checkpoint_path=checkpoint, checkpoint_every=5, callback=kill)
+    resumed, _ = load_state(checkpoint)
+    assert resumed.step == 10
+    stepper, _ = small()
+    run(stepper, resumed, 1.2)
+    assert resumed.step == reference.step
+    for name in ("positions", "velocities", "u_face", "v_face", "pressure"):
+        assert np.array_equal(getattr(resumed, name), getattr(reference, name)), name
+    assert resumed.time == reference.time
+
+
+def test_blow_up_names_step_time_and_keeps_checkpoint(tmp_path):
+    stepper, state = small(scheme="explicit")
+    checkpoint = tmp_path / "checkpoint.npz"
+    run(stepper, state, 0.2, checkpoint_path=checkpoint, checkpoint_every=2)
+
+    stepper2, _ = small(scheme="explicit")
+    diffuse = stepper2.diffuse
+    blow_step = state.step + 3
+
+    def diverging(velocities, laplacian, dt, step, time):
+        out = diffuse(velocities, laplacian, dt, step, time)
+        if step == blow_step:
+            out[0, 0] = np.nan  # what a diverging step produces
+        return out
+
+    stepper2.diffuse = diverging
+    with pytest.raises(SimulationBlowUpError) as error:
+        run(stepper2, state, 0.6, checkpoint_path=checkpoint, checkpoint_every=2)
+    assert error.value.step == blow_step
+    assert error.value.step == state.step + 1 and error.value.time == pytest.approx(state.time)
+    assert "step" in str(error.value) and "t =" in str(error.value)
+    assert error.value.checkpoint == str(checkpoint) and checkpoint.exists()
+
+
+@pytest.mark.parametrize("case", [dict(reynolds=0.0, cells=8), dict(reynolds=-5.0, cells=8),
+                                  dict(reynolds=100.0, cells=3), dict(reynolds=100.0, cells=8, support=0.5),
+                                  dict(reynolds=100.0, cells=8, jitter=1.5)])
+def test_bad_case_arguments(case):
+    with pytest.raises(InvalidArgumentError):
+        CavityCase(**case)
+
+
+@pytest.mark.parametrize("settings", [dict(diffusion="fd"), dict(scheme="rk4"), dict(cfl=0.0), dict(cfl=2.0),
+                                      dict(dt=-1.0), dict(min_distance=1.5)])
+def test_bad_settings(settings):
+    with pytest.raises(InvalidArgumentError):
+        Settings(**settings)
+
+
+def test_time_step_above_the_stability_limits_is_refused():
+    with pytest.raises(InvalidArgumentError, match="convective stability limit"):
+        small(dt=1.0)
+    stepper, state = small(scheme="explicit", dt=0.1, reynolds=1.0)
+    with pytest.raises(InvalidArgumentError, match="explicit diffusion limit"):
+        run(stepper, state, 0.5)
+
+
+def test_bad_run_arguments(tmp_path):
+    stepper, state = small()
+    with pytest.raises(InvalidArgumentError):
+        run(stepper, state, 0.0)
+    with pytest.raises(InvalidArgumentError):
+        run(stepper, state, -1.0)
+    with pytest.raises(InvalidArgumentError):
+        run(stepper, state, 1.0, checkpoint_every=3)

@@ -1,0 +1,524 @@
+"""Lid-driven cavity (seed slides "Lid-driven cavity", "Cavity flow", "CPU time") against Ghia et al. (1982).
+
+Studies: ``cavity_fv`` (finite-volume reference), ``cavity_mppm`` (MPPM with PS and SD, mesh
+refinement), ``cavity_stability`` (conditioning and stable diffusion numbers on evolved clouds),
+``cavity_seed_observation`` (the seed's "weird consequences" of PS) and ``cavity_cpu_time``
+(the seed's CPU-time table, in ``reports/benchmarks.md``).
+
+Ghia points: the wall points (coordinate 0 or 1) are boundary conditions and are left out of the
+deviations; entries of ``ghia1982_flagged_entries.csv`` whose issue says "exclude" or "probably
+wrong" are left out, the other flagged entries (copy disagreements settled by majority) are kept
+and marked with a dagger in the tables. MPPM runs checkpoint under ``runs/cavity/`` and resume
+from there, so a long ``--full`` run may be continued.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import platform
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import scipy.linalg  # noqa: E402
+from scipy.spatial import cKDTree  # noqa: E402
+
+from partflow.convergence import observed_order  # noqa: E402
+from partflow.errors import SimulationBlowUpError  # noqa: E402
+from partflow.fv.cavity import FVCavityResult, solve_cavity_fv  # noqa: E402
+from partflow.mppm.cavity import CavityCase, run_case, setup  # noqa: E402
+from partflow.mppm.diagnostics import (  # noqa: E402
+    face_velocity_at,
+    primary_vortex,
+    profile_deviation,
+    stream_function,
+)
+from partflow.mppm.solver import Settings, State, Stepper, load_state  # noqa: E402
+from verification.framework import (  # noqa: E402
+    Check,
+    StudyContext,
+    StudyResult,
+    markdown_table,
+    read_reference,
+    register,
+)
+
+REYNOLDS = (100, 400, 1000)
+FV_TOLERANCE = 1e-6
+SETUP_MPPM = ("unit square, lid u = 1, rho = 1, nu = 1/Re, start from rest; pressure mesh n x n cells; "
+              "1 fluid particle per cell on a regular lattice (jitter 0, seed 0); wall particles on the four "
+              "walls at the particle spacing h_p; influence radius re = 3.1 h_p; dt = 0.5 h_p / max|u| (CFL); "
+              "semi-implicit diffusion (I - dt nu L) u* = u^n (safeguard); fluid particles kept >= 0.5 h_p from "
+              "walls and from each other, at most 2 per lattice cell, empty lattice cells refilled")
+SETUP_FV = (f"staggered MAC mesh n x n, central differences, explicit Euler + projection, "
+            f"dt = min(0.5 h/|u|, 0.2 h^2 Re, 1/(Re |u|^2)), run to max|du/dt| < {FV_TOLERANCE:g} or t = 100")
+
+
+@dataclass(frozen=True)
+class GhiaProfile:
+    """Ghia points of one Re on one centreline: coordinates, values, kept mask, dagger marks."""
+
+    coord: np.ndarray
+    value: np.ndarray
+    keep: np.ndarray
+    marked: np.ndarray
+
+
+def ghia(re: int) -> tuple[GhiaProfile, GhiaProfile]:
+    """``(u on x = 0.5 at y, v on y = 0.5 at x)`` for ``Re = re`` with the exclusions of the docstring."""
+    flags, _ = read_reference("ghia1982_flagged_entries.csv")
+    out = []
+    for table, name, column in (("I", "ghia1982_table1_u_vertical_centerline.csv", "y"),
+                                ("II", "ghia1982_table2_v_horizontal_centerline.csv", "x")):
+        frame, _ = read_reference(name)
+        coord = frame[column].to_numpy(float)
+        value = frame[f"{'u' if table == 'I' else 'v'}_Re{re}"].to_numpy(float)
+        keep = (coord > 0.0) & (coord < 1.0)
+        marked = np.zeros_like(keep)
+        for row in flags[(flags.table == table) & (flags.Re == re)].itertuples():
+            hit = np.isclose(coord, row.coord)
+            issue = row.issue.lower()
+            if "exclude" in issue or "probably wrong" in issue:
+                keep &= ~hit
+            else:
+                marked |= hit
+        out.append(GhiaProfile(coord, value, keep, marked))
+    return out[0], out[1]
+
+
+def centreline_points(coords: np.ndarray, vertical: bool) -> np.ndarray:
+    return np.c_[np.full(coords.size, 0.5), coords] if vertical else np.c_[coords, np.full(coords.size, 0.5)]
+
+
+def deviation_row(u_ghia: GhiaProfile, v_ghia: GhiaProfile, u: np.ndarray, v: np.ndarray) -> dict[str, float]:
+    mu, ru = profile_deviation(u[u_ghia.keep], u_ghia.value[u_ghia.keep])
+    mv, rv = profile_deviation(v[v_ghia.keep], v_ghia.value[v_ghia.keep])
+    return {"max|u-uG|": mu, "rms|u-uG|": ru, "max|v-vG|": mv, "rms|v-vG|": rv}
+
+
+@functools.lru_cache(maxsize=None)
+def fv_run(n: int, re: int) -> FVCavityResult:
+    return solve_cavity_fv(n, float(re), t_end=100.0, steady_tolerance=FV_TOLERANCE)
+
+
+def fv_velocity(result: FVCavityResult, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return face_velocity_at(result.mesh, result.u_face, result.v_face, points)
+
+
+def mppm_velocity(stepper: Stepper, state: State, points: np.ndarray) -> np.ndarray:
+    """Particle velocities at ``points`` by the seed's weighted interpolation (wall particles included)."""
+    return stepper.sample(points, state.positions, state.velocities)
+
+
+@functools.lru_cache(maxsize=None)
+def mppm_run(root: str, re: int, method: str, n: int, t_end: float, particles_per_cell: int = 1,
+             safeguard: bool = True, scheme: str = "implicit") -> tuple[Stepper, State, str]:
+    """Run (or resume, or load) one MPPM cavity; returns the stepper, the state and a failure note."""
+    case = CavityCase(float(re), n, particles_per_cell=particles_per_cell)
+    settings = Settings(diffusion=method, scheme=scheme) if safeguard else Settings(
+        diffusion=method, scheme=scheme, min_distance=0.25, wall_margin=0.25, max_per_cell=3)
+    tag = f"re{re}_{method}_n{n}_ppc{particles_per_cell}" + ("" if safeguard else "_nosafeguard") + (
+        "" if scheme == "implicit" else f"_{scheme}")
+    try:
+        stepper, state = run_case(case, settings, t_end, Path(root) / tag, checkpoint_every=500)
+        return stepper, state, ""
+    except SimulationBlowUpError as error:
+        stepper, state = setup(case, settings)
+        if error.checkpoint is not None:
+            state, _ = load_state(error.checkpoint)
+        return stepper, state, f"blew up at step {error.step}, t = {error.time:.4g} (last checkpoint t = {state.time:.4g})"
+
+
+def run_root(ctx: StudyContext) -> str:
+    return str(ctx.out_dir.resolve().parent / "runs" / "cavity")
+
+
+def mppm_row(stepper: Stepper, state: State, re: int) -> dict[str, float]:
+    u_g, v_g = ghia(re)
+    u = mppm_velocity(stepper, state, centreline_points(u_g.coord, True))[:, 0]
+    v = mppm_velocity(stepper, state, centreline_points(v_g.coord, False))[:, 1]
+    vortex = primary_vortex(stepper.problem.mesh, stream_function(stepper.problem.mesh, state.u_face))
+    return {**deviation_row(u_g, v_g, u, v), "psi_min": vortex.psi, "x_c": vortex.x, "y_c": vortex.y}
+
+
+def plot_profiles(ctx: StudyContext, re: int, curves: dict[str, tuple[np.ndarray, np.ndarray]], name: str) -> Path:
+    """u(0.5, y) and v(x, 0.5) curves (dict label -> (u on s, v on s), s = linspace(0, 1, 101)) with Ghia."""
+    u_g, v_g = ghia(re)
+    s = np.linspace(0.0, 1.0, 101)
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
+    for label, (u, v) in curves.items():
+        a.plot(u, s, label=label)
+        b.plot(s, v, label=label)
+    for ax, g, vertical in ((a, u_g, True), (b, v_g, False)):
+        x, y = (g.value, g.coord) if vertical else (g.coord, g.value)
+        ax.plot(x[g.keep], y[g.keep], "ko", mfc="none", label="Ghia et al. 1982")
+        ax.plot(x[~g.keep], y[~g.keep], "kx", label="Ghia, left out")
+    a.set(xlabel="u(0.5, y)", ylabel="y", title=f"Re = {re}: u on x = 0.5")
+    b.set(xlabel="x", ylabel="v(x, 0.5)", title=f"Re = {re}: v on y = 0.5")
+    a.legend(fontsize=7)
+    fig.tight_layout()
+    path = ctx.figure_dir / f"{name}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def profile_curves_mppm(stepper: Stepper, state: State) -> tuple[np.ndarray, np.ndarray]:
+    s = np.linspace(0.0, 1.0, 101)
+    return (mppm_velocity(stepper, state, centreline_points(s, True))[:, 0],
+            mppm_velocity(stepper, state, centreline_points(s, False))[:, 1])
+
+
+def profile_curves_fv(result: FVCavityResult) -> tuple[np.ndarray, np.ndarray]:
+    s = np.linspace(0.0, 1.0, 101)
+    return fv_velocity(result, centreline_points(s, True))[0], fv_velocity(result, centreline_points(s, False))[1]
+
+
+def plot_fields(ctx: StudyContext, stepper: Stepper, state: State, name: str) -> Path:
+    """Particle distribution, particle velocity and streamlines of the projected face field."""
+    mesh = stepper.problem.mesh
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.6))
+    pos, vel = state.positions, state.velocities
+    axes[0].scatter(pos[:, 0], pos[:, 1], s=0.3, c="k")
+    axes[0].set_title(f"particle distribution ({pos.shape[0]} particles)")
+    speed = np.hypot(vel[:, 0], vel[:, 1])
+    sc = axes[1].scatter(pos[:, 0], pos[:, 1], s=0.6, c=speed, cmap="viridis")
+    pick = slice(None, None, max(1, pos.shape[0] // 600))
+    axes[1].quiver(pos[pick, 0], pos[pick, 1], vel[pick, 0], vel[pick, 1], scale=12, width=0.002)
+    fig.colorbar(sc, ax=axes[1], label="|u|")
+    axes[1].set_title("particle velocity")
+    psi = stream_function(mesh, state.u_face)
+    levels = np.r_[np.linspace(psi.min(), 0.0, 16)[:-1], np.geomspace(1e-6, max(psi.max(), 2e-6), 6)]
+    axes[2].contour(mesh.x_faces(), mesh.y_faces(), psi.T, levels=np.unique(levels), colors="k", linewidths=0.6)
+    axes[2].set_title(f"streamlines, t = {state.time:.4g}")
+    for ax in axes:
+        ax.set_aspect("equal")
+        ax.set(xlim=(0, 1), ylim=(0, 1))
+    fig.tight_layout()
+    path = ctx.figure_dir / f"{name}.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plot_flow_rate(ctx: StudyContext, histories: dict[str, np.ndarray], name: str) -> Path:
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for label, history in histories.items():
+        ax.plot(history[:, 0], history[:, 3], label=label, lw=0.8)
+    ax.set(xlabel="t", ylabel="Q = int max(-u(0.5, y), 0) dy", title="recirculation flow rate")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = ctx.figure_dir / f"{name}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def fv_sizes(ctx: StudyContext) -> tuple[int, ...]:
+    return (32, 64, 128) if ctx.full else (32, 64)
+
+
+def worst(row: dict[str, float]) -> float:
+    return max(row["max|u-uG|"], row["max|v-vG|"])
+
+
+def self_convergence(values: dict[int, np.ndarray]) -> tuple[list[float], float]:
+    """``e_n = max|f_n - f_2n|`` over consecutive meshes and the order ``log2(e_n / e_2n)`` of the last pair."""
+    sizes = sorted(values)
+    errors = [float(np.abs(values[a] - values[b]).max()) for a, b in zip(sizes[:-1], sizes[1:], strict=True)]
+    order = float(np.log2(errors[-2] / errors[-1])) if len(errors) >= 2 and errors[-1] > 0 else float("nan")
+    return errors, order
+
+
+def ghia_samples(re: int, sampler) -> np.ndarray:
+    """Computed u at Ghia's y and v at Ghia's x (kept points), concatenated."""
+    u_g, v_g = ghia(re)
+    u, v = sampler(u_g, v_g)
+    return np.r_[u[u_g.keep], v[v_g.keep]]
+
+
+def marks_note(re: int) -> str:
+    u_g, v_g = ghia(re)
+    left = [f"y = {c:.4f}" for c in u_g.coord[~u_g.keep & (u_g.coord > 0) & (u_g.coord < 1)]]
+    left += [f"x = {c:.4f} (v)" for c in v_g.coord[~v_g.keep & (v_g.coord > 0) & (v_g.coord < 1)]]
+    marked = [f"y = {c:.4f} (u)" for c in u_g.coord[u_g.marked]] + [f"x = {c:.4f} (v)" for c in v_g.coord[v_g.marked]]
+    return (f"Re = {re}: left out (flagged as wrong): {', '.join(left) or 'none'}; kept but marked "
+            f"(copy disagreement settled by majority) †: {', '.join(marked) or 'none'}; wall points left out.")
+
+
+@register("cavity_fv", report="cavity")
+def study_fv(ctx: StudyContext) -> StudyResult:
+    """Finite-volume reference against Ghia at each mesh; observed convergence of the deviations."""
+    rows, checks, parts = [], [], []
+    for re in ctx.cases(REYNOLDS, "cavity FV"):
+        samples, curves = {}, {}
+        for n in fv_sizes(ctx):
+            result = fv_run(n, re)
+            u_g, v_g = ghia(re)
+            u = fv_velocity(result, centreline_points(u_g.coord, True))[0]
+            v = fv_velocity(result, centreline_points(v_g.coord, False))[1]
+            vortex = primary_vortex(result.mesh, stream_function(result.mesh, result.u_face))
+            rows.append({"Re": re, "mesh": f"{n}^2", **deviation_row(u_g, v_g, u, v), "psi_min": vortex.psi,
+                         "x_c": vortex.x, "y_c": vortex.y, "t_end": result.time, "steps": result.steps,
+                         "steady": "yes" if result.steady else f"no ({result.residual:.2g})"})
+            samples[n] = ghia_samples(re, lambda ug, vg, r=result: (
+                fv_velocity(r, centreline_points(ug.coord, True))[0], fv_velocity(r, centreline_points(vg.coord, False))[1]))
+            curves[f"FV {n}^2"] = profile_curves_fv(result)
+        path = plot_profiles(ctx, re, curves, f"cavity_fv_profiles_re{re}")
+        frame = pd.DataFrame([r for r in rows if r["Re"] == re])
+        worst_dev = np.maximum(frame["max|u-uG|"], frame["max|v-vG|"]).to_numpy()
+        h = 1.0 / np.array(fv_sizes(ctx), dtype=float)
+        errors, order = self_convergence(samples)
+        parts.append(f"**Re = {re}.** Observed order of the max deviation from Ghia over {', '.join(frame.mesh)}: "
+                     f"{observed_order(h, worst_dev):.2f}. Self-convergence max|f_n - f_2n| at Ghia's points: "
+                     f"{', '.join(f'{e:.2e}' for e in errors)}"
+                     + (f" (order {order:.2f})" if np.isfinite(order) else "") + f". {marks_note(re)}\n\n"
+                     f"![FV profiles Re {re}]({ctx.figure_link(path)})\n")
+        finest = worst_dev[-1]
+        if ctx.full:
+            band = 0.02 if re == 1000 else 0.01
+            checks.append(Check("cavity_fv", f"FV max deviation at 128^2, Re {re}", finest, 0.0, band,
+                                "issue 3 target: a second-order FV on 128^2 should match Ghia's 129^2 multigrid"))
+        elif re == 100:
+            checks.append(Check("cavity_fv", "FV max deviation at 64^2, Re 100", finest, 0.0, 0.01,
+                                "Re 100 is resolved at 64^2 (cell Re 1.6); the 128^2 target band applies"))
+    table = markdown_table(pd.DataFrame(rows), "{:.4f}")
+    markdown = (f"Set-up: {SETUP_FV}. Meshes {', '.join(f'{n}^2' for n in fv_sizes(ctx))}; deviations at Ghia's "
+                f"interior points (no random numbers involved).\n\n{table}\n\n" + "\n".join(parts))
+    return StudyResult(name="cavity_fv", report="cavity", title="Finite-volume reference (seed column 'FV')",
+                       markdown=markdown, checks=checks, tables={"fv": pd.DataFrame(rows)},
+                       parameters={"meshes": fv_sizes(ctx), "tolerance": FV_TOLERANCE})
+
+
+def mppm_plan(ctx: StudyContext) -> tuple[tuple[int, ...], tuple[int, ...], float]:
+    """(Reynolds numbers, meshes, end time): quick Re 100 on 32^2 to t = 20; full every Re on 32..128^2 to t = 100."""
+    return (REYNOLDS, (32, 64, 128), 100.0) if ctx.full else ((100,), (32,), 20.0)
+
+
+@register("cavity_mppm", report="cavity")
+def study_mppm(ctx: StudyContext) -> StudyResult:
+    """MPPM with PS and SD against Ghia, beside FV on the same mesh; mesh refinement of the deviations."""
+    reynolds, meshes, t_end = mppm_plan(ctx)
+    root = run_root(ctx)
+    rows, checks, parts = [], [], []
+    for re in ctx.cases(reynolds, "cavity MPPM"):
+        samples: dict[str, dict[int, np.ndarray]] = {"ps": {}, "sd": {}}
+        histories, curves = {}, {}
+        for n in meshes:
+            fv = fv_run(n, re)
+            u_g, v_g = ghia(re)
+            fv_u = fv_velocity(fv, centreline_points(u_g.coord, True))[0]
+            fv_v = fv_velocity(fv, centreline_points(v_g.coord, False))[1]
+            rows.append({"Re": re, "method": "FV", "mesh": f"{n}^2", **deviation_row(u_g, v_g, fv_u, fv_v),
+                         "t reached": fv.time, "note": "steady" if fv.steady else "t = 100"})
+            for method in ("ps", "sd"):
+                stepper, state, note = mppm_run(root, re, method, n, t_end)
+                row = mppm_row(stepper, state, re)
+                rows.append({"Re": re, "method": method.upper(), "mesh": f"{n}^2",
+                             **{k: row[k] for k in ("max|u-uG|", "rms|u-uG|", "max|v-vG|", "rms|v-vG|")},
+                             "t reached": state.time, "note": note or (
+                                 f"psi_min {row['psi_min']:.4f} at ({row['x_c']:.3f}, {row['y_c']:.3f}); "
+                                 f"{state.positions.shape[0]} particles")})
+                samples[method][n] = ghia_samples(re, lambda ug, vg, st=stepper, sa=state: (
+                    mppm_velocity(st, sa, centreline_points(ug.coord, True))[:, 0],
+                    mppm_velocity(st, sa, centreline_points(vg.coord, False))[:, 1]))
+                histories[f"{method.upper()} {n}^2"] = state.history_array()
+                checks.append(Check("cavity_mppm", f"{method.upper()} Re {re} {n}^2 reached t_end", state.time / t_end,
+                                    1.0 - 1e-9, 1.0 + 1e-9, "long runs must stay stable (issue 3: every Re, both "
+                                    "operators, to the end time)"))
+                if n == meshes[-1]:
+                    curves[f"MPPM {method.upper()} {n}^2"] = profile_curves_mppm(stepper, state)
+                    path = plot_fields(ctx, stepper, state, f"cavity_fields_re{re}_{method}_n{n}")
+                    parts.append(f"Re = {re}, {method.upper()} on {n}^2 at t = {state.time:.4g}: "
+                                 f"![fields]({ctx.figure_link(path)})\n")
+            curves[f"FV {n}^2"] = profile_curves_fv(fv)
+        path = plot_profiles(ctx, re, curves, f"cavity_mppm_profiles_re{re}")
+        flow = plot_flow_rate(ctx, histories, f"cavity_flow_rate_re{re}")
+        parts.append(f"**Re = {re}** profiles: ![profiles]({ctx.figure_link(path)}) "
+                     f"recirculation flow rate: ![Q(t)]({ctx.figure_link(flow)})\n")
+        frame = pd.DataFrame([r for r in rows if r["Re"] == re])
+        at_finest = frame[frame.mesh == f"{meshes[-1]}^2"].set_index("method")
+        worst_of = {m: max(at_finest.loc[m, "max|u-uG|"], at_finest.loc[m, "max|v-vG|"]) for m in ("PS", "SD", "FV")}
+        checks.append(Check("cavity_mppm", f"PS/SD max-deviation ratio, Re {re}, {meshes[-1]}^2",
+                            worst_of["PS"] / worst_of["SD"], 1.0, np.inf,
+                            "issue 3 target 'SD better than PS' (SD is consistent, PS is O(1/delta) on irregular clouds)"))
+        if ctx.full:
+            checks.append(Check("cavity_mppm", f"SD max deviation at 128^2, Re {re}", worst_of["SD"], 0.0, 0.03,
+                                "issue 3 target for MPPM with SD on the 128^2 pressure mesh"))
+        elif re == 100:
+            checks.append(Check("cavity_mppm", "SD max deviation at 32^2, Re 100 (guard)", worst_of["SD"], 0.0, 0.05,
+                                "quick-size regression guard, not the target: FV alone deviates ~0.01 at 32^2 and the "
+                                "weighted sampling over re = 3.1 h_p adds a smoothing error of O(h)"))
+        if len(meshes) >= 2:
+            h = 1.0 / np.asarray(meshes, dtype=float)
+            orders = []
+            for method in ("PS", "SD", "FV"):
+                sub = frame[frame.method == method]
+                dev = np.maximum(sub["max|u-uG|"], sub["max|v-vG|"]).to_numpy()
+                orders.append(f"{method} {observed_order(h, dev):.2f}")
+            self_orders = []
+            for method in ("ps", "sd"):
+                errors, order = self_convergence(samples[method])
+                self_orders.append(f"{method.upper()} max|f_n - f_2n| = {', '.join(f'{e:.2e}' for e in errors)}"
+                                   + (f" (order {order:.2f})" if np.isfinite(order) else ""))
+            parts.append(f"Observed order of the max deviation from Ghia (Re {re}): {'; '.join(orders)}. "
+                         f"Self-convergence: {'; '.join(self_orders)}.\n")
+        parts.append(marks_note(re) + "\n")
+    markdown = (f"Set-up: {SETUP_MPPM}; end time t = {t_end:g}; meshes {', '.join(f'{n}^2' for n in meshes)}. MPPM "
+                f"velocities at Ghia's points are the particle velocities by the seed's weighted interpolation "
+                f"(radius re, wall particles included); FV from the {SETUP_FV}.\n\n"
+                f"{markdown_table(pd.DataFrame(rows), '{:.4f}')}\n\n" + "\n".join(parts))
+    return StudyResult(name="cavity_mppm", report="cavity", title="MPPM cavity: PS and SD against Ghia and FV",
+                       markdown=markdown, checks=checks, tables={"mppm": pd.DataFrame(rows)},
+                       parameters={"reynolds": reynolds, "meshes": meshes, "t_end": t_end})
+
+
+def spectrum_row(stepper: Stepper, state: State) -> dict[str, float]:
+    """Conditioning, closest pair and the spectrum of the fluid block L_ff of an evolved cloud."""
+    from partflow.operators import build_operators
+
+    problem = stepper.problem
+    cloud = np.concatenate([state.positions, problem.walls.positions])
+    nf = state.positions.shape[0]
+    ops = build_operators(cloud, problem.influence_radius, method=stepper.settings.diffusion, box=stepper.box,
+                          gradient=False, max_condition=stepper.settings.max_condition)
+    block = ops.laplacian[:nf, :nf].toarray()
+    eig = scipy.linalg.eigvals(block)
+    h2 = problem.spacing**2
+    stable = 2.0 * -eig.real / np.abs(eig) ** 2
+    d_max = float(stable.min() / h2) if eig.real.max() < 0 else 0.0
+    nearest = cKDTree(state.positions).query(state.positions, 2)[0][:, 1].min() / problem.spacing
+    row_abs = np.asarray(np.abs(ops.laplacian[:nf]).sum(axis=1)).ravel()
+    kappa = ops.condition_number[:nf] if ops.condition_number is not None else None
+    return {"particles": nf, "min pair distance / h_p": nearest,
+            "SD kappa median": float(np.median(kappa)) if kappa is not None else float("nan"),
+            "SD kappa max": float(kappa.max()) if kappa is not None else float("nan"),
+            "max Re(lambda) h_p^2": float(eig.real.max() * h2), "max |lambda| h_p^2": float(np.abs(eig).max() * h2),
+            "max |Im lambda| h_p^2": float(np.abs(eig.imag).max() * h2),
+            "largest stable D (explicit Euler)": d_max, "Gershgorin D": float(2.0 / row_abs.max() / h2)}
+
+
+@register("cavity_stability", report="cavity")
+def study_stability(ctx: StudyContext) -> StudyResult:
+    """SD conditioning and the largest stable diffusion number on evolved clouds, with and without the safeguard."""
+    root = run_root(ctx)
+    n, t_end = (32, 100.0) if ctx.full else (32, 20.0)
+    reynolds = REYNOLDS if ctx.full else (100,)
+    rows, checks = [], []
+    runs = [(re, m, True, "implicit") for re in reynolds for m in ("ps", "sd")]
+    runs += [(100, "sd", False, "implicit"), (100, "ps", False, "implicit"), (100, "sd", True, "explicit"),
+             (100, "ps", True, "explicit")]
+    for re, method, safeguard, scheme in ctx.cases(runs, "cavity stability"):
+        stepper, state, note = mppm_run(root, re, method, n, t_end, safeguard=safeguard, scheme=scheme)
+        row = {"Re": re, "method": method.upper(), "safeguard": "yes" if safeguard else "no (0.25 h_p, 3 per cell)",
+               "diffusion": scheme, "cloud at t": state.time, "run": note or f"reached t = {t_end:g}"}
+        row.update(spectrum_row(stepper, state) if state.step > 0 else {})
+        rows.append(row)
+        if safeguard and scheme == "implicit":
+            checks.append(Check("cavity_stability", f"{method.upper()} Re {re}: max Re(lambda) h_p^2 of L_ff",
+                                row["max Re(lambda) h_p^2"], -np.inf, 0.0,
+                                "an eigenvalue with positive real part grows under explicit and implicit Euler "
+                                "alike, at any dt: the evolved cloud must keep the Laplacian dissipative"))
+    frame = pd.DataFrame(rows)
+    markdown = (f"Set-up: {SETUP_MPPM}; mesh {n}^2; clouds taken at the end of each run (t = {t_end:g}) or, for a run "
+                "that blew up, at its last checkpoint. 'No safeguard' keeps particles only 0.25 h_p from walls and "
+                "from each other and allows 3 per lattice cell. The spectrum is that of the fluid block L_ff of the "
+                "assembled Laplacian (dense eigenvalues); the largest stable diffusion number of explicit Euler is "
+                "D = min over eigenvalues of 2 |Re lambda| / |lambda|^2 / h_p^2 (0 if some Re lambda > 0); "
+                "'Gershgorin D' is the rule used by the explicit scheme (2 / max row sum of |L| / h_p^2, a guarantee "
+                "for PS only). kappa is the 1-norm condition number of the scaled SD moment matrix.\n\n"
+                f"{markdown_table(frame, '{:.4g}')}\n")
+    return StudyResult(name="cavity_stability", report="cavity",
+                       title="Conditioning and stable diffusion numbers on evolved clouds", markdown=markdown,
+                       checks=checks, tables={"stability": frame}, parameters={"mesh": n, "t_end": t_end})
+
+
+def flow_rate_variation(history: np.ndarray, window: float = 5.0) -> float:
+    """``std(Q) / mean(Q)`` over the last ``window`` time units of a run (the seed shows t = 100 - 105)."""
+    last = history[history[:, 0] >= history[-1, 0] - window, 3]
+    return float(np.std(last) / np.mean(last))
+
+
+@register("cavity_seed_observation", report="cavity")
+def study_seed_observation(ctx: StudyContext) -> StudyResult:
+    """The seed's 'weird consequences' of PS: variations at low Re, worse results with denser particles."""
+    root = run_root(ctx)
+    n, t_end, densities = (32, 100.0, (1, 2, 3)) if ctx.full else (16, 10.0, (1, 2))
+    rows = []
+    for ppc, method in ctx.cases([(p, m) for p in densities for m in ("ps", "sd")], "cavity particle density"):
+        stepper, state, note = mppm_run(root, 100, method, n, t_end, particles_per_cell=ppc)
+        row = mppm_row(stepper, state, 100)
+        rows.append({"method": method.upper(), "particles per cell": ppc * ppc, "h_p": 1.0 / (n * ppc),
+                     "max|u-uG|": row["max|u-uG|"], "max|v-vG|": row["max|v-vG|"],
+                     "worst": max(row["max|u-uG|"], row["max|v-vG|"]), "note": note})
+    density = pd.DataFrame(rows)
+    verdicts, grows_by_method = [], {}
+    for method in ("PS", "SD"):
+        sub = density[density.method == method].worst.to_numpy()
+        grows = bool(np.all(np.diff(sub) > 0))
+        grows_by_method[method] = grows
+        verdicts.append(f"{method}: worst deviation {' -> '.join(f'{v:.4f}' for v in sub)} as the particles get denser "
+                        f"({'grows' if grows else 'does not grow monotonically'})")
+    reynolds, meshes, t_main = mppm_plan(ctx)
+    variation = []
+    for re in reynolds:
+        for method in ("ps", "sd"):
+            _, state, _ = mppm_run(root, re, method, meshes[-1], t_main)
+            variation.append({"Re": re, "method": method.upper(), "mesh": f"{meshes[-1]}^2",
+                              "std(Q)/mean(Q), last 5 time units": flow_rate_variation(state.history_array())})
+    var = pd.DataFrame(variation)
+    markdown = (f"Set-up: {SETUP_MPPM}, but with 1, 4{', 9' if ctx.full else ''} particles per pressure cell "
+                f"(pressure mesh fixed at {n}^2, so only the particle spacing h_p changes); Re = 100; t = {t_end:g}.\n\n"
+                f"{markdown_table(density, '{:.4f}')}\n\n*Denser particles:* {'; '.join(verdicts)}. The seed's "
+                "observation 'inaccurate results with denser particle distribution' for PS is "
+                f"**{'reproduced' if grows_by_method['PS'] else 'not reproduced'}** "
+                "by these numbers.\n\n*Variations in time* of the recirculation flow rate over the last 5 time units "
+                f"of the main runs (t = {t_main:g}):\n\n{markdown_table(var, '{:.2e}')}\n")
+    return StudyResult(name="cavity_seed_observation", report="cavity", title="The seed's observation on PS",
+                       markdown=markdown, tables={"density": density, "variation": var},
+                       parameters={"mesh": n, "t_end": t_end, "densities": densities})
+
+
+@register("cavity_cpu_time", report="benchmarks")
+def study_cpu_time(ctx: StudyContext) -> StudyResult:
+    """The seed's CPU-time table for the cavity: diffusion-operator time and total time to the end time."""
+    seed, _ = read_reference("cpu_time_diffusion.csv")
+    seed = seed[seed.case == "cavity"].set_index("Re")
+    reynolds, meshes, t_end = mppm_plan(ctx)
+    root = run_root(ctx)
+    rows, checks = [], []
+    for re in ctx.cases(reynolds, "cavity CPU time"):
+        timing = {}
+        for method in ("ps", "sd"):
+            _, state, _ = mppm_run(root, re, method, meshes[-1], t_end)
+            timing[method] = state
+        ratio = timing["sd"].diffusion_seconds / timing["ps"].diffusion_seconds
+        rows.append({"Re": re, "mesh": f"{meshes[-1]}^2", "t_end": t_end,
+                     "PS diffusion s": timing["ps"].diffusion_seconds, "SD diffusion s": timing["sd"].diffusion_seconds,
+                     "SD/PS": ratio, "PS total s": timing["ps"].wall_seconds, "SD total s": timing["sd"].wall_seconds,
+                     "steps (SD)": timing["sd"].step, "particles at end (SD)": timing["sd"].positions.shape[0],
+                     "seed PS s": float(seed.loc[re, "PS_seconds"]), "seed SD s": float(seed.loc[re, "SD_seconds"]),
+                     "seed SD/PS": float(seed.loc[re, "SD_seconds"] / seed.loc[re, "PS_seconds"])})
+        checks.append(Check("cavity_cpu_time", f"SD/PS diffusion time, Re {re}", ratio, 0.0, 1.5,
+                            "issue 3 target: SD's operator within 1.5x of PS (the seed's ratio is 28x)"))
+        if ctx.full and re == 1000:
+            checks.append(Check("cavity_cpu_time", "Re 1000 SD 128^2 to t = 100, minutes", timing["sd"].wall_seconds / 60,
+                                0.0, 30.0, "issue 3 target on this 2-core machine"))
+    frame = pd.DataFrame(rows)
+    machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} logical CPUs, numba threads "
+               f"{numba.get_num_threads()}; the machine is shared, so wall times include contention")
+    markdown = (f"Set-up: {SETUP_MPPM}; mesh {meshes[-1]}^2; end time t = {t_end:g}"
+                f"{'' if ctx.full else ' (quick size: the seed measured to t = 100)'}. 'Diffusion' is the time in the "
+                "intermediate step: assembling the PS/SD Laplacian of the moved cloud (neighbour search included) "
+                f"and the semi-implicit solve. Machine: {machine}. Runs resumed from checkpoints add up the time of "
+                f"each part.\n\n{markdown_table(frame, '{:.4g}')}\n")
+    return StudyResult(name="cavity_cpu_time", report="benchmarks", title="CPU time of the diffusion operator (cavity)",
+                       markdown=markdown, checks=checks, tables={"cpu_time": frame},
+                       parameters={"mesh": meshes[-1], "t_end": t_end})

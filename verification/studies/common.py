@@ -1,0 +1,67 @@
+"""Helpers shared by the studies: norms, fitted orders, plots and seed-comparison tables."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from partflow.convergence import observed_order, pairwise_orders  # noqa: E402
+
+
+def relative_l2(approx: np.ndarray, exact: np.ndarray) -> float:
+    """Discrete relative L2 norm ``||approx - exact||_2 / ||exact||_2`` over all particles."""
+    return float(np.linalg.norm(approx - exact) / np.linalg.norm(exact))
+
+
+def fitted_orders(frame: pd.DataFrame, size_column: str, columns: list[str], finest: int) -> dict[str, float]:
+    """Least-squares order of each error column over the ``finest`` levels (h = 1/size)."""
+    h = 1.0 / frame[size_column].to_numpy(dtype=float)
+    return {c: observed_order(h, frame[c].to_numpy(dtype=float), finest=finest) for c in columns}
+
+
+def pairwise_order_row(frame: pd.DataFrame, size_column: str, columns: list[str]) -> pd.DataFrame:
+    """Orders between consecutive levels, one row per level pair."""
+    h = 1.0 / frame[size_column].to_numpy(dtype=float)
+    rows = {size_column: [f"{a}->{b}" for a, b in zip(frame[size_column][:-1], frame[size_column][1:], strict=True)]}
+    for c in columns:
+        rows[c] = pairwise_orders(h, frame[c].to_numpy(dtype=float))
+    return pd.DataFrame(rows)
+
+
+def side_by_side(ours: pd.DataFrame, seed: pd.DataFrame, key: str, columns: list[str]) -> pd.DataFrame:
+    """Interleave our columns with the seed's (suffix ' seed') on the rows the seed has."""
+    merged = ours[[key, *columns]].merge(seed[[key, *columns]], on=key, how="left", suffixes=("", " seed"))
+    order = [key]
+    for c in columns:
+        order += [c, f"{c} seed"]
+    return merged[order]
+
+
+def loglog_plot(path: Path, x: np.ndarray, series: dict[str, np.ndarray], *, xlabel: str, ylabel: str,
+                title: str, reference: dict[str, np.ndarray] | None = None, logx: bool = True) -> Path:
+    """Error-versus-size plot; ``reference`` series (the seed's) are drawn dashed with open markers."""
+    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, (label, values) in enumerate(series.items()):
+        ax.plot(x, values, "o-", color=colours[k % len(colours)], label=label)
+        if reference is not None and label in reference:
+            ax.plot(x[: len(reference[label])], reference[label], "s--", mfc="none",
+                    color=colours[k % len(colours)], label=f"{label} (seed)")
+    if logx:
+        ax.set_xscale("log", base=2)
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
