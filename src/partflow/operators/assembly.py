@@ -14,14 +14,15 @@ import scipy.sparse as sp
 
 from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError
 from partflow.operators.box import Box
+from partflow.operators.impl.neighbour_kernels import build_cell_list, count_neighbours
 from partflow.operators.impl.operator_kernels import (
     STATUS_OK,
     STATUS_TOO_FEW_NEIGHBOURS,
-    operator_structure,
+    operator_indptr,
     particle_smoothing_kernel,
     smoothing_difference_kernel,
 )
-from partflow.operators.neighbours import _check_cloud, _check_radius, neighbour_lists
+from partflow.operators.neighbours import _cells_per_dim, _check_cloud, _check_radius
 from partflow.validation import check_choice, check_finite_array, check_real
 
 METHODS = ("ps", "sd")
@@ -124,22 +125,26 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
     kappa_max = check_real("max_condition", max_condition, low=1.0)
     if not (laplacian or gradient):
         raise InvalidArgumentError("at least one of laplacian and gradient must be True")
-    indptr, indices = neighbour_lists(pts, radius, box)
     n, d = pts.shape
-    op_indptr, op_indices = operator_structure(indptr, indices)
-    nnz = op_indices.size
+    periodic = np.asarray(box.periodic)
+    cells_per_dim = _cells_per_dim(box, radius)
+    cells = build_cell_list(pts, np.asarray(box.lower), box.lengths, periodic, cells_per_dim)
+    indptr = count_neighbours(pts, radius, box.lengths, periodic, cells_per_dim, cells)
+    op_indptr = operator_indptr(indptr)
+    nnz = int(op_indptr[-1])
+    op_indices = np.empty(nnz, dtype=np.int32)
     lap_data = np.empty(nnz if laplacian else 0)
     grad_data = np.empty((d, nnz) if gradient else (d, 0))
     status = np.empty(n, dtype=np.int64)
-    periodic = np.asarray(box.periodic)
     condition = None
     if chosen == "ps":
-        particle_smoothing_kernel(pts, radius, box.lengths, periodic, indptr, op_indptr, indices,
+        particle_smoothing_kernel(pts, radius, box.lengths, periodic, cells_per_dim, cells, op_indptr, op_indices,
                                   laplacian, gradient, lap_data, grad_data, status)
     else:
         condition = np.empty(n)
-        smoothing_difference_kernel(pts, radius, box.lengths, periodic, indptr, op_indptr, indices,
-                                    laplacian, gradient, kappa_max, lap_data, grad_data, condition, status)
+        smoothing_difference_kernel(pts, radius, box.lengths, periodic, cells_per_dim, cells, op_indptr,
+                                    op_indices, laplacian, gradient, kappa_max, lap_data, grad_data, condition,
+                                    status)
     counts = np.diff(indptr)
     _raise_degenerate(status, pts, counts, chosen, condition, kappa_max, radius)
 

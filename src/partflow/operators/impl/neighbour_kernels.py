@@ -11,17 +11,6 @@ import numba as nb
 import numpy as np
 
 
-@nb.njit(cache=True, inline="always")
-def minimum_image(delta: float, length: float, periodic: bool) -> float:
-    """Minimum-image difference for positions already wrapped into the box (|delta| < length)."""
-    if periodic:
-        if delta > 0.5 * length:
-            return delta - length
-        if delta < -0.5 * length:
-            return delta + length
-    return delta
-
-
 @nb.njit(cache=True)
 def cell_coordinates(positions, lower, lengths, periodic, cells_per_dim):
     """Integer cell coordinate of each particle in each direction (clipped or wrapped)."""
@@ -79,68 +68,121 @@ def _adjacent_cell(c, offset, ncell, length, periodic):
     return cc, 0.0
 
 
-@nb.njit(cache=True, parallel=True)
-def _scan(positions, re2, lengths, periodic, cells_per_dim, coords, order, start, indptr, indices, fill):
-    """Count (``fill`` False) or write (``fill`` True) the neighbours of every particle."""
+@nb.njit(cache=True)
+def build_cell_list(positions, lower, lengths, periodic, cells_per_dim):
+    """Bin particles into cells: ``(coords, order, start, sorted_positions, capacity)``.
+
+    ``sorted_positions[s] = positions[order[s]]`` so that the candidate loops read memory in
+    cell order; ``capacity`` bounds the candidates of any particle (the fullest 3^d block).
+    """
     n, d = positions.shape
+    coords = cell_coordinates(positions, lower, lengths, periodic, cells_per_dim)
+    ny = cells_per_dim[1] if d == 2 else 1
+    cell_index = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        cell_index[i] = coords[i, 0] * ny + (coords[i, 1] if d == 2 else 0)
+    cell_count = cells_per_dim[0] * ny
+    order, start = counting_sort_by_cell(cell_index, cell_count)
+    sorted_positions = np.empty((n, 2))
+    for s in range(n):
+        sorted_positions[s, 0] = positions[order[s], 0]
+        sorted_positions[s, 1] = positions[order[s], 1] if d == 2 else 0.0
+    occupancy = 0
+    for c in range(cell_count):
+        occupancy = max(occupancy, start[c + 1] - start[c])
+    capacity = occupancy * (3 if d == 1 else 9) + 1
+    return coords, order, start, sorted_positions, capacity
+
+
+@nb.njit(cache=True, inline="always")
+def gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order, start,
+                      sorted_positions, buf_j, buf_x, buf_y, buf_r2):
+    """Neighbours of particle ``i`` within re (self excluded) into the buffers; returns their number.
+
+    ``buf_x``/``buf_y`` receive x_j - x_i (minimum image through the periodic cell shifts) and
+    ``buf_r2`` the squared distance.
+    """
+    d = positions.shape[1]
     ny = cells_per_dim[1] if d == 2 else 1
     b_low = -1 if d == 2 else 0
     b_high = 2 if d == 2 else 1
-    for i in nb.prange(n):
-        xi = positions[i, 0]
-        yi = positions[i, 1] if d == 2 else 0.0
-        count = 0
-        pos = indptr[i] if fill else 0
-        for a in range(-1, 2):
-            cx, sx = _adjacent_cell(coords[i, 0], a, cells_per_dim[0], lengths[0], periodic[0])
-            if cx < 0:
-                continue
-            for b in range(b_low, b_high):
-                cy = 0
-                sy = 0.0
-                if d == 2:
-                    cy, sy = _adjacent_cell(coords[i, 1], b, ny, lengths[1], periodic[1])
-                    if cy < 0:
-                        continue
-                cell = cx * ny + cy
-                for s in range(start[cell], start[cell + 1]):
-                    j = order[s]
-                    dx = positions[j, 0] + sx - xi
-                    r2 = dx * dx
-                    if d == 2:
-                        dy = positions[j, 1] + sy - yi
-                        r2 += dy * dy
-                    if r2 <= re2 and j != i:
-                        if fill:
-                            indices[pos] = j
-                            pos += 1
-                        count += 1
-        if not fill:
-            indptr[i + 1] = count
+    xi = positions[i, 0]
+    yi = positions[i, 1] if d == 2 else 0.0
+    count = 0
+    for a in range(-1, 2):
+        cx, sx = _adjacent_cell(coords[i, 0], a, cells_per_dim[0], lengths[0], periodic[0])
+        if cx < 0:
+            continue
+        for b in range(b_low, b_high):
+            cy = 0
+            sy = 0.0
+            if d == 2:
+                cy, sy = _adjacent_cell(coords[i, 1], b, ny, lengths[1], periodic[1])
+                if cy < 0:
+                    continue
+            cell = cx * ny + cy
+            ox = sx - xi
+            oy = sy - yi
+            for s in range(start[cell], start[cell + 1]):
+                # Branch-free compaction: always write, advance only for a neighbour (the test is
+                # true for about a third of the candidates, so a branch would mispredict often).
+                dx = sorted_positions[s, 0] + ox
+                dy = sorted_positions[s, 1] + oy
+                r2 = dx * dx + dy * dy
+                j = order[s]
+                buf_j[count] = j
+                buf_x[count] = dx
+                buf_y[count] = dy
+                buf_r2[count] = r2
+                count += (r2 <= re2) & (j != i)
+    return count
 
 
-@nb.njit(cache=True)
-def _prefix_sum(indptr):
-    for i in range(indptr.size - 1):
-        indptr[i + 1] += indptr[i]
+CHUNK = 256
+
+
+@nb.njit(cache=True, parallel=True)
+def count_neighbours(positions, re, lengths, periodic, cells_per_dim, cells):
+    """``indptr`` of the neighbour lists (prefix sum of the neighbour counts)."""
+    coords, order, start, sorted_positions, capacity = cells
+    n = positions.shape[0]
+    counts = np.zeros(n + 1, dtype=np.int64)
+    re2 = re * re
+    for ch in nb.prange((n + CHUNK - 1) // CHUNK):
+        buf_j = np.empty(capacity, dtype=np.int64)
+        buf_x = np.empty(capacity)
+        buf_y = np.empty(capacity)
+        buf_r2 = np.empty(capacity)
+        for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            counts[i + 1] = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order,
+                                              start, sorted_positions, buf_j, buf_x, buf_y, buf_r2)
+    for i in range(n):
+        counts[i + 1] += counts[i]
+    return counts
+
+
+@nb.njit(cache=True, parallel=True)
+def _fill_neighbours(positions, re, lengths, periodic, cells_per_dim, cells, indptr, indices):
+    coords, order, start, sorted_positions, capacity = cells
+    n = positions.shape[0]
+    re2 = re * re
+    for ch in nb.prange((n + CHUNK - 1) // CHUNK):
+        buf_j = np.empty(capacity, dtype=np.int64)
+        buf_x = np.empty(capacity)
+        buf_y = np.empty(capacity)
+        buf_r2 = np.empty(capacity)
+        for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order, start,
+                                      sorted_positions, buf_j, buf_x, buf_y, buf_r2)
+            for k in range(count):
+                indices[indptr[i] + k] = buf_j[k]
 
 
 @nb.njit(cache=True)
 def neighbour_csr(positions, re, lower, lengths, periodic, cells_per_dim):
     """CSR neighbour lists within ``re`` (self excluded) via a cell-linked list."""
-    n, d = positions.shape
-    coords = cell_coordinates(positions, lower, lengths, periodic, cells_per_dim)
-    cell_index = coords[:, 0].copy()
-    if d == 2:
-        cell_index = coords[:, 0] * cells_per_dim[1] + coords[:, 1]
-    cell_count = 1
-    for k in range(d):
-        cell_count *= cells_per_dim[k]
-    order, start = counting_sort_by_cell(cell_index, cell_count)
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    dummy = np.empty(0, dtype=np.int32)
-    _scan(positions, re * re, lengths, periodic, cells_per_dim, coords, order, start, indptr, dummy, False)
-    _prefix_sum(indptr)
-    indices = np.empty(indptr[n], dtype=np.int32)
-    _scan(positions, re * re, lengths, periodic, cells_per_dim, coords, order, start, indptr, indices, True)
+    cells = build_cell_list(positions, lower, lengths, periodic, cells_per_dim)
+    indptr = count_neighbours(positions, re, lengths, periodic, cells_per_dim, cells)
+    indices = np.empty(indptr[-1], dtype=np.int32)
+    _fill_neighbours(positions, re, lengths, periodic, cells_per_dim, cells, indptr, indices)
     return indptr, indices

@@ -1,8 +1,9 @@
 """Numba kernels that assemble the particle-smoothing (PS) and smoothing-difference (SD) operators.
 
-Both write CSR rows whose first entry is the diagonal, followed by the neighbours in the order
-of the neighbour lists. Distances are scaled by ``re`` inside the kernels (rho = r/re,
-xi = dx/re) so that the SD moment matrix is O(1) whatever the particle spacing.
+Each kernel gathers a particle's neighbours from the cell list into per-chunk buffers (one
+pass over the candidate cells, memory in cell order) and writes the particle's CSR row: the
+diagonal first, then the neighbours. Distances are scaled by ``re`` (rho = r/re, x = dx/re)
+so the SD moment matrix is O(1) whatever the particle spacing.
 Status codes per particle: 0 ok, 1 too few neighbours, 2 singular or ill-conditioned SD matrix.
 """
 
@@ -11,93 +12,78 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from partflow.operators.impl.neighbour_kernels import minimum_image
+from partflow.operators.impl.neighbour_kernels import CHUNK, gather_neighbours
 
 STATUS_OK = 0
 STATUS_TOO_FEW_NEIGHBOURS = 1
 STATUS_ILL_CONDITIONED = 2
 
 
-@nb.njit(cache=True, parallel=True)
-def operator_structure(indptr, indices):
-    """CSR structure with the diagonal prepended to every neighbour row."""
-    n = indptr.size - 1
-    op_indptr = np.empty(n + 1, dtype=np.int64)
-    for i in range(n + 1):
-        op_indptr[i] = indptr[i] + i
-    op_indices = np.empty(indices.size + n, dtype=np.int32)
-    for i in nb.prange(n):
-        base = op_indptr[i]
-        op_indices[base] = i
-        for s in range(indptr[i], indptr[i + 1]):
-            op_indices[base + 1 + s - indptr[i]] = indices[s]
-    return op_indptr, op_indices
-
-
-@nb.njit(cache=True, inline="always")
-def _scaled_offset(positions, i, j, inv_re, lengths, periodic):
-    """Scaled offsets ((x_j - x_i)/re, (y_j - y_i)/re) (minimum image) and rho^2 = (r/re)^2."""
-    x = minimum_image(positions[j, 0] - positions[i, 0], lengths[0], periodic[0]) * inv_re
-    y = 0.0
-    if positions.shape[1] == 2:
-        y = minimum_image(positions[j, 1] - positions[i, 1], lengths[1], periodic[1]) * inv_re
-    return x, y, x * x + y * y
+@nb.njit(cache=True)
+def operator_indptr(indptr):
+    """Row pointers of the operator matrices: each neighbour row plus its diagonal."""
+    out = np.empty_like(indptr)
+    for i in range(indptr.size):
+        out[i] = indptr[i] + i
+    return out
 
 
 @nb.njit(cache=True, parallel=True)
-def particle_smoothing_kernel(positions, re, lengths, periodic, indptr, op_indptr,
-                              indices, want_laplacian, want_gradient, laplacian, gradient, status):
+def particle_smoothing_kernel(positions, re, lengths, periodic, cells_per_dim, cells, op_indptr, op_indices,
+                              want_laplacian, want_gradient, laplacian, gradient, status):
     """PS rows (seed slide "Velocity Diffusion"), w = re/r - 1 for 0 < r < re:
 
     lap_i = 2d / sum_j w_ij * sum_j (phi_j - phi_i) w_ij / r_ij^2
     grad_i = d / sum_j w_ij * sum_j (phi_j - phi_i) (r_j - r_i) w_ij / r_ij^2
-
-    One geometric pass writes the unscaled coefficients and sums w; a second, contiguous pass
-    over the row scales them and forms the diagonal.
     """
+    coords, order, start, sorted_positions, capacity = cells
     n, d = positions.shape
     inv_re = 1.0 / re
-    for i in nb.prange(n):
-        wsum = 0.0
-        count = 0
-        base = op_indptr[i]
-        for s in range(indptr[i], indptr[i + 1]):
-            slot = base + 1 + s - indptr[i]
-            x, y, rho2 = _scaled_offset(positions, i, indices[s], inv_re, lengths, periodic)
-            c = 0.0
-            if rho2 > 0.0 and rho2 < 1.0:
-                w = 1.0 / np.sqrt(rho2) - 1.0
-                wsum += w
-                count += 1
-                c = w / rho2
+    re2 = re * re
+    for ch in nb.prange((n + CHUNK - 1) // CHUNK):
+        buf_j = np.empty(capacity, dtype=np.int64)
+        buf_x = np.empty(capacity)
+        buf_y = np.empty(capacity)
+        buf_r2 = np.empty(capacity)
+        for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order, start,
+                                      sorted_positions, buf_j, buf_x, buf_y, buf_r2)
+            base = op_indptr[i]
+            op_indices[base] = i
+            wsum = 0.0
+            used = 0
+            for k in range(count):
+                op_indices[base + 1 + k] = buf_j[k]
+                rho2 = buf_r2[k] * inv_re * inv_re
+                c = 0.0
+                if rho2 > 0.0 and rho2 < 1.0:
+                    inv_rho = 1.0 / np.sqrt(rho2)
+                    w = inv_rho - 1.0
+                    wsum += w
+                    used += 1
+                    c = w * inv_rho * inv_rho
+                buf_r2[k] = c
+            if used == 0:
+                status[i] = STATUS_TOO_FEW_NEIGHBOURS
+                continue
             if want_laplacian:
-                laplacian[slot] = c
-            if want_gradient:
-                gradient[0, slot] = c * x
-                if d == 2:
-                    gradient[1, slot] = c * y
-        if count == 0:
-            status[i] = STATUS_TOO_FEW_NEIGHBOURS
-            continue
-        end = op_indptr[i + 1]
-        if want_laplacian:
-            scale = 2.0 * d / wsum * inv_re * inv_re
-            diag = 0.0
-            for slot in range(base + 1, end):
-                a = laplacian[slot] * scale
-                laplacian[slot] = a
-                diag -= a
-            laplacian[base] = diag
-        if want_gradient:
-            scale = d / wsum * inv_re
-            for k in range(d):
+                scale = 2.0 * d / wsum * inv_re * inv_re
                 diag = 0.0
-                for slot in range(base + 1, end):
-                    a = gradient[k, slot] * scale
-                    gradient[k, slot] = a
+                for k in range(count):
+                    a = buf_r2[k] * scale
+                    laplacian[base + 1 + k] = a
                     diag -= a
-                gradient[k, base] = diag
-        status[i] = STATUS_OK
+                laplacian[base] = diag
+            if want_gradient:
+                scale = d / wsum * inv_re * inv_re
+                for q in range(d):
+                    diag = 0.0
+                    for k in range(count):
+                        a = buf_r2[k] * scale * (buf_x[k] if q == 0 else buf_y[k])
+                        gradient[q, base + 1 + k] = a
+                        diag -= a
+                    gradient[q, base] = diag
+            status[i] = STATUS_OK
 
 
 @nb.njit(cache=True)
@@ -173,51 +159,57 @@ def _invert_with_condition(a, inverse, m):
 
 
 @nb.njit(cache=True, parallel=True)
-def smoothing_difference_kernel(positions, re, lengths, periodic, indptr, op_indptr, indices,
+def smoothing_difference_kernel(positions, re, lengths, periodic, cells_per_dim, cells, op_indptr, op_indices,
                                 want_laplacian, want_gradient, max_condition,
                                 laplacian, gradient, condition, status):
     """SD rows: per particle solve C q = b (seed slides "Smoothing difference").
 
     C = sum_j t_j m_j^T and b = sum_j t_j (phi_j - phi_i), with the test vector
     t = (x g2, y g2, x^2 g4, xy g4, y^2 g4) and the Taylor moment m = (x, y, x^2/2, xy, y^2/2)
-    (1-D: t = (x g2, x^2 g4), m = (x, x^2/2)). With G = C^-1 the coefficient of neighbour j in
-    component k of q is (G t_j)_k: the gradient rows use k = x, y and the Laplacian row
-    phi_xx + phi_yy. The first pass stores t_j in a per-chunk buffer and accumulates the
-    moments; the second applies G without recomputing geometry.
+    (1-D: t = (x g2, x^2 g4), m = (x, x^2/2)), g2 = w/rho^2, g4 = w/rho^4. With G = C^-1 the
+    coefficient of neighbour j in component k of q is (G t_j)_k: the gradient rows use k = x, y
+    and the Laplacian row phi_xx + phi_yy.
     """
+    coords, order, start, sorted_positions, capacity = cells
     n, d = positions.shape
     m = 2 if d == 1 else 5
     lap_first = 1 if d == 1 else 2
     inv_re = 1.0 / re
     inv_re2 = inv_re * inv_re
-    max_row = 0
-    for i in range(n):
-        max_row = max(max_row, indptr[i + 1] - indptr[i])
-    chunk = 256
-    nchunks = (n + chunk - 1) // chunk
-    for ch in nb.prange(nchunks):
-        tbuf = np.empty((max_row, m))
+    re2 = re * re
+    for ch in nb.prange((n + CHUNK - 1) // CHUNK):
+        buf_j = np.empty(capacity, dtype=np.int64)
+        buf_x = np.empty(capacity)
+        buf_y = np.empty(capacity)
+        buf_r2 = np.empty(capacity)
+        tbuf = np.empty((capacity, m))
         moments = np.empty(16)
         cmat = np.empty((m, m))
         inverse = np.empty((m, m))
         glap = np.empty(m)
-        for i in range(ch * chunk, min(n, (ch + 1) * chunk)):
+        for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order, start,
+                                      sorted_positions, buf_j, buf_x, buf_y, buf_r2)
+            base = op_indptr[i]
+            op_indices[base] = i
             # The 16 moments live in scalars so that they stay in registers.
             a_xx = a_xy = a_yy = a_xxx = a_xxy = a_xyy = a_yyy = 0.0
             b_xxx = b_xxy = b_xyy = b_yyy = b_xxxx = b_xxxy = b_xxyy = b_xyyy = b_yyyy = 0.0
-            count = 0
-            row0 = indptr[i]
-            for s in range(row0, indptr[i + 1]):
-                x, y, rho2 = _scaled_offset(positions, i, indices[s], inv_re, lengths, periodic)
-                k = s - row0
+            used = 0
+            for k in range(count):
+                op_indices[base + 1 + k] = buf_j[k]
+                rho2 = buf_r2[k] * inv_re2
                 if not (rho2 > 0.0 and rho2 < 1.0):
                     for r in range(m):
                         tbuf[k, r] = 0.0
                     continue
-                count += 1
-                w = 1.0 / np.sqrt(rho2) - 1.0
-                g2 = w / rho2
-                g4 = g2 / rho2
+                used += 1
+                x = buf_x[k] * inv_re
+                y = buf_y[k] * inv_re
+                inv_rho = 1.0 / np.sqrt(rho2)
+                inv_rho2 = inv_rho * inv_rho
+                g2 = (inv_rho - 1.0) * inv_rho2
+                g4 = g2 * inv_rho2
                 g2x = g2 * x
                 g4xx = g4 * x * x
                 a_xx += g2x * x
@@ -247,6 +239,10 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, indptr, op_ind
                 b_xxyy += g4xx * y * y
                 b_xyyy += g4yy * x * y
                 b_yyyy += g4yy * y * y
+            if used < m:
+                status[i] = STATUS_TOO_FEW_NEIGHBOURS
+                condition[i] = np.inf
+                continue
             if d == 1:
                 moments[0], moments[1], moments[2], moments[3] = a_xx, a_xxx, b_xxx, b_xxxx
             else:
@@ -254,10 +250,6 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, indptr, op_ind
                 moments[4], moments[5], moments[6], moments[7] = a_xxy, a_xyy, a_yyy, b_xxx
                 moments[8], moments[9], moments[10], moments[11] = b_xxy, b_xyy, b_yyy, b_xxxx
                 moments[12], moments[13], moments[14], moments[15] = b_xxxy, b_xxyy, b_xyyy, b_yyyy
-            if count < m:
-                status[i] = STATUS_TOO_FEW_NEIGHBOURS
-                condition[i] = np.inf
-                continue
             _sd_moment_matrix(moments, d, cmat)
             kappa = _invert_with_condition(cmat, inverse, m)
             condition[i] = kappa
@@ -266,27 +258,25 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, indptr, op_ind
                 continue
             for r in range(m):
                 glap[r] = inverse[lap_first, r] + (inverse[4, r] if d == 2 else 0.0)
-            base = op_indptr[i] + 1
-            rows = indptr[i + 1] - row0
             if want_laplacian:
                 diag = 0.0
-                for k in range(rows):
+                for k in range(count):
                     a = 0.0
                     for r in range(m):
                         a += glap[r] * tbuf[k, r]
                     a *= inv_re2
-                    laplacian[base + k] = a
+                    laplacian[base + 1 + k] = a
                     diag -= a
-                laplacian[base - 1] = diag
+                laplacian[base] = diag
             if want_gradient:
                 for q in range(d):
                     diag = 0.0
-                    for k in range(rows):
+                    for k in range(count):
                         a = 0.0
                         for r in range(m):
                             a += inverse[q, r] * tbuf[k, r]
                         a *= inv_re
-                        gradient[q, base + k] = a
+                        gradient[q, base + 1 + k] = a
                         diag -= a
-                    gradient[q, base - 1] = diag
+                    gradient[q, base] = diag
             status[i] = STATUS_OK
