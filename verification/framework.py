@@ -122,7 +122,11 @@ def markdown_table(frame: pd.DataFrame, float_format: str = "{:.4e}") -> str:
     """Render ``frame`` as a GitHub Markdown table (no extra dependency)."""
     def cell(value: object) -> str:
         if isinstance(value, float):
-            return float_format.format(value) if value == value else "—"
+            if value != value:
+                return "—"
+            if value == 0.0 or (1e-3 <= abs(value) < 1e5 and value == round(value, 3)):
+                return f"{value:g}"
+            return float_format.format(value)
         return str(value)
 
     columns = [str(c) for c in frame.columns]

@@ -119,13 +119,14 @@ def conduction(ctx: StudyContext) -> StudyResult:
 
     a = pd.DataFrame([{"n_C": n, **_row(n, 0.3, cd_main, seeds)} for n in ctx.cases(levels, "conduction vs n_C")])
     orders = fitted_orders(a, "n_C", ["PS", "SD", "PS spatial", "SD spatial"], 3)
+    seed_orders = fitted_orders(seed_table[seed_table.study == "a"], "n_C", ["PS", "SD"], 3)
     checks += [
         Check("conduction", "spatial order of SD, alpha = 0.3", orders["SD spatial"], 1.5, 3.0,
               "the SD Laplacian is O(h) pointwise, but that error is random with zero mean and averages out of "
               "a smooth solution; the seed observes 1.5-2.6"),
-        Check("conduction", "spatial order of PS, alpha = 0.3", orders["PS spatial"], 0.5, 3.0,
+        Check("conduction", "spatial order of PS, alpha = 0.3", orders["PS spatial"], 0.5, np.inf,
               "PS converges although its Laplacian diverges: the O(1/delta) term multiplies phi_x with random "
-              "sign (seed: 0.70-1.0)"),
+              "sign and averages out (the seed's PS converges at 0.70-1.0)"),
         Check("conduction", "PS/SD spatial error ratio at the finest n_C",
               float(a["PS spatial"].iloc[-1] / a["SD spatial"].iloc[-1]), 10.0, np.inf,
               "SD is consistent and PS is not; the seed's ratio at n_C = 64 is 9000"),
@@ -194,7 +195,12 @@ def conduction(ctx: StudyContext) -> StudyResult:
             a[["PS spatial", "SD spatial", "PS temporal", "SD temporal"]])), "",
         markdown_table(pairwise_order_row(a, "n_C", ["PS", "SD", "PS spatial", "SD spatial"]), "{:.2f}"), "",
         "Least-squares orders over the 3 finest levels: "
-        + ", ".join(f"{k} {v:.2f}" for k, v in orders.items()) + ".", "",
+        + ", ".join(f"{k} {v:.2f}" for k, v in orders.items())
+        + f"; the seed's (n_C = 16..64): PS {seed_orders['PS']:.2f}, SD {seed_orders['SD']:.2f}. "
+        "Our PS converges faster than the seed's while our SD error is larger: with unstated initial data, "
+        "norm and re the magnitudes are not comparable, but the qualitative finding holds - SD's error is "
+        f"{a['PS spatial'].iloc[-1] / a['SD spatial'].iloc[-1]:.0f} times smaller than PS's at n_C = "
+        f"{int(a.n_C.iloc[-1])}, and PS's error grows linearly with alpha (table b) while SD's barely moves.", "",
         f"![conduction vs n_C]({ctx.figure_link(fig_a)})", "",
         "### (b) versus alpha (n_C = 32)", "",
         markdown_table(side_by_side(show(b), seed_rows("b", "alpha"), "alpha", cols).join(

@@ -94,14 +94,21 @@ def build_cell_list(positions, lower, lengths, periodic, cells_per_dim):
     return coords, order, start, sorted_positions, capacity
 
 
-@nb.njit(cache=True, inline="always")
-def gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order, start,
-                      sorted_positions, buf_j, buf_x, buf_y, buf_r2):
-    """Neighbours of particle ``i`` within re (self excluded) into the buffers; returns their number.
+@nb.njit(cache=True)
+def neighbour_buffers(capacity):
+    """Scratch ``(j, x_j - x_i, y_j - y_i, r^2)`` arrays for one particle's candidates."""
+    return (np.empty(capacity, dtype=np.int64), np.empty(capacity), np.empty(capacity), np.empty(capacity))
 
-    ``buf_x``/``buf_y`` receive x_j - x_i (minimum image through the periodic cell shifts) and
-    ``buf_r2`` the squared distance.
+
+@nb.njit(cache=True, inline="always")
+def gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers):
+    """Neighbours of particle ``i`` within re (self excluded) into ``buffers``; returns their number.
+
+    The buffers receive the index j, x_j - x_i and y_j - y_i (minimum image through the
+    periodic cell shifts) and the squared distance.
     """
+    coords, order, start, sorted_positions, _ = cells
+    buf_j, buf_x, buf_y, buf_r2 = buffers
     d = positions.shape[1]
     ny = cells_per_dim[1] if d == 2 else 1
     b_low = -1 if d == 2 else 0
@@ -144,18 +151,13 @@ CHUNK = 256
 @nb.njit(cache=True, parallel=True)
 def count_neighbours(positions, re, lengths, periodic, cells_per_dim, cells):
     """``indptr`` of the neighbour lists (prefix sum of the neighbour counts)."""
-    coords, order, start, sorted_positions, capacity = cells
     n = positions.shape[0]
     counts = np.zeros(n + 1, dtype=np.int64)
     re2 = re * re
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
-        buf_j = np.empty(capacity, dtype=np.int64)
-        buf_x = np.empty(capacity)
-        buf_y = np.empty(capacity)
-        buf_r2 = np.empty(capacity)
+        buffers = neighbour_buffers(cells[4])
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            counts[i + 1] = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order,
-                                              start, sorted_positions, buf_j, buf_x, buf_y, buf_r2)
+            counts[i + 1] = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers)
     for i in range(n):
         counts[i + 1] += counts[i]
     return counts
@@ -163,19 +165,14 @@ def count_neighbours(positions, re, lengths, periodic, cells_per_dim, cells):
 
 @nb.njit(cache=True, parallel=True)
 def _fill_neighbours(positions, re, lengths, periodic, cells_per_dim, cells, indptr, indices):
-    coords, order, start, sorted_positions, capacity = cells
     n = positions.shape[0]
     re2 = re * re
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
-        buf_j = np.empty(capacity, dtype=np.int64)
-        buf_x = np.empty(capacity)
-        buf_y = np.empty(capacity)
-        buf_r2 = np.empty(capacity)
+        buffers = neighbour_buffers(cells[4])
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order, start,
-                                      sorted_positions, buf_j, buf_x, buf_y, buf_r2)
+            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers)
             for k in range(count):
-                indices[indptr[i] + k] = buf_j[k]
+                indices[indptr[i] + k] = buffers[0][k]
 
 
 @nb.njit(cache=True)

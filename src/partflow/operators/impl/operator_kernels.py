@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from partflow.operators.impl.neighbour_kernels import CHUNK, gather_neighbours
+from partflow.operators.impl.neighbour_kernels import CHUNK, gather_neighbours, neighbour_buffers
 
 STATUS_OK = 0
 STATUS_TOO_FEW_NEIGHBOURS = 1
@@ -36,18 +36,14 @@ def particle_smoothing_kernel(positions, re, lengths, periodic, cells_per_dim, c
     lap_i = 2d / sum_j w_ij * sum_j (phi_j - phi_i) w_ij / r_ij^2
     grad_i = d / sum_j w_ij * sum_j (phi_j - phi_i) (r_j - r_i) w_ij / r_ij^2
     """
-    coords, order, start, sorted_positions, capacity = cells
     n, d = positions.shape
     inv_re = 1.0 / re
     re2 = re * re
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
-        buf_j = np.empty(capacity, dtype=np.int64)
-        buf_x = np.empty(capacity)
-        buf_y = np.empty(capacity)
-        buf_r2 = np.empty(capacity)
+        buffers = neighbour_buffers(cells[4])
+        buf_j, buf_x, buf_y, buf_r2 = buffers
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order, start,
-                                      sorted_positions, buf_j, buf_x, buf_y, buf_r2)
+            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers)
             base = op_indptr[i]
             op_indices[base] = i
             wsum = 0.0
@@ -110,18 +106,25 @@ def _sd_moment_matrix(moments, d, cmat):
     cmat[4, 0], cmat[4, 1], cmat[4, 2], cmat[4, 3], cmat[4, 4] = b_xyy, b_yyy, 0.5 * b_xxyy, b_xyyy, 0.5 * b_yyyy
 
 
+@nb.njit(cache=True, inline="always")
+def _one_norm(a, m):
+    """Largest column sum of |a| over the leading m x m block."""
+    norm = 0.0
+    for c in range(m):
+        col = 0.0
+        for r in range(m):
+            col += abs(a[r, c])
+        norm = max(norm, col)
+    return norm
+
+
 @nb.njit(cache=True)
 def _invert_with_condition(a, inverse, m):
     """Gauss-Jordan inverse of the m x m matrix ``a`` (destroyed) with partial pivoting.
 
     Returns the 1-norm condition number ||a||_1 ||a^-1||_1, or inf if a pivot vanishes.
     """
-    norm_a = 0.0
-    for c in range(m):
-        col = 0.0
-        for r in range(m):
-            col += abs(a[r, c])
-        norm_a = max(norm_a, col)
+    norm_a = _one_norm(a, m)
     for r in range(m):
         for c in range(m):
             inverse[r, c] = 1.0 if r == c else 0.0
@@ -149,13 +152,7 @@ def _invert_with_condition(a, inverse, m):
                     for k in range(m):
                         a[r, k] -= f * a[c, k]
                         inverse[r, k] -= f * inverse[c, k]
-    norm_inv = 0.0
-    for c in range(m):
-        col = 0.0
-        for r in range(m):
-            col += abs(inverse[r, c])
-        norm_inv = max(norm_inv, col)
-    return norm_a * norm_inv
+    return norm_a * _one_norm(inverse, m)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -170,7 +167,6 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, cells_per_dim,
     coefficient of neighbour j in component k of q is (G t_j)_k: the gradient rows use k = x, y
     and the Laplacian row phi_xx + phi_yy.
     """
-    coords, order, start, sorted_positions, capacity = cells
     n, d = positions.shape
     m = 2 if d == 1 else 5
     lap_first = 1 if d == 1 else 2
@@ -178,18 +174,15 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, cells_per_dim,
     inv_re2 = inv_re * inv_re
     re2 = re * re
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
-        buf_j = np.empty(capacity, dtype=np.int64)
-        buf_x = np.empty(capacity)
-        buf_y = np.empty(capacity)
-        buf_r2 = np.empty(capacity)
-        tbuf = np.empty((capacity, m))
+        buffers = neighbour_buffers(cells[4])
+        buf_j, buf_x, buf_y, buf_r2 = buffers
+        tbuf = np.empty((cells[4], m))
         moments = np.empty(16)
         cmat = np.empty((m, m))
         inverse = np.empty((m, m))
         glap = np.empty(m)
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, coords, order, start,
-                                      sorted_positions, buf_j, buf_x, buf_y, buf_r2)
+            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers)
             base = op_indptr[i]
             op_indices[base] = i
             # The 16 moments live in scalars so that they stay in registers.
