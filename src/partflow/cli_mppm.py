@@ -89,7 +89,8 @@ def run_cavity_command(args: argparse.Namespace) -> int:
             stepper, state = setup(case, settings)
         out.mkdir(parents=True, exist_ok=True)
         meta = {"case": asdict(case)}
-        bar = tqdm(total=t_end, initial=state.time, unit="t", disable=args.no_progress, file=sys.stderr, mininterval=0.5,
+        bar = tqdm(total=t_end, initial=state.time, unit="t", disable=args.no_progress, file=sys.stderr,
+                   mininterval=0.5,
                    bar_format="{l_bar}{bar}| t={n:.3f}/{total:g} [{elapsed}<{remaining}]{postfix}")
         next_output = [int(state.time / output_every + 1e-9)]
 

@@ -29,7 +29,8 @@ def _field_block(fields: dict[str, np.ndarray], count: int) -> bytes:
             raise InvalidArgumentError(f"field name {name!r} must be non-empty and contain no spaces")
         data = check_finite_array(f"fields[{name!r}]", values)
         if data.shape[0] != count or data.ndim > 2:
-            raise InvalidArgumentError(f"fields[{name!r}] has shape {data.shape}, expected ({count},) or ({count}, 2|3)")
+            raise InvalidArgumentError(
+                f"fields[{name!r}] has shape {data.shape}, expected ({count},) or ({count}, 2|3)")
         if data.ndim == 1:
             out.append(f"SCALARS {name} double 1\nLOOKUP_TABLE default\n".encode())
             out.append(data.astype(">f8").tobytes() + b"\n")

@@ -103,7 +103,7 @@ def deviation_row(u_ghia: GhiaProfile, v_ghia: GhiaProfile, u: np.ndarray, v: np
     return {"max|u-uG|": mu, "rms|u-uG|": ru, "max|v-vG|": mv, "rms|v-vG|": rv}
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def fv_run(n: int, re: int) -> FVCavityResult:
     return solve_cavity_fv(n, float(re), t_end=100.0, steady_tolerance=FV_TOLERANCE)
 
@@ -117,7 +117,7 @@ def mppm_velocity(stepper: Stepper, state: State, points: np.ndarray) -> np.ndar
     return stepper.sample(points, state.positions, state.velocities)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def mppm_run(root: str, re: int, method: str, n: int, t_end: float, particles_per_cell: int = 1,
              safeguard: bool = True, scheme: str = "implicit") -> tuple[Stepper, State, str]:
     """Run (or resume, or load) one MPPM cavity; returns the stepper, the state and a failure note."""
@@ -133,7 +133,8 @@ def mppm_run(root: str, re: int, method: str, n: int, t_end: float, particles_pe
         stepper, state = setup(case, settings)
         if error.checkpoint is not None:
             state, _ = load_state(error.checkpoint)
-        return stepper, state, f"blew up at step {error.step}, t = {error.time:.4g} (last checkpoint t = {state.time:.4g})"
+        return stepper, state, (f"blew up at step {error.step}, t = {error.time:.4g} "
+                                f"(last checkpoint t = {state.time:.4g})")
 
 
 def run_root(ctx: StudyContext) -> str:
@@ -221,8 +222,12 @@ def plot_flow_rate(ctx: StudyContext, histories: dict[str, np.ndarray], name: st
     return path
 
 
-def fv_sizes(ctx: StudyContext) -> tuple[int, ...]:
-    return (32, 64, 128) if ctx.full else (32, 64)
+def fv_sizes(ctx: StudyContext, re: int) -> tuple[int, ...]:
+    """Full: 32^2, 64^2, 128^2 for every Re. Quick (CI budget): Re 100 on 32^2 and 64^2, Re 400 on 32^2,
+    Re 1000 left out (explicit Euler needs dt <= 1/Re there, 10^5 steps to t = 100)."""
+    if ctx.full:
+        return (32, 64, 128)
+    return {100: (32, 64), 400: (32,)}.get(re, ())
 
 
 def worst(row: dict[str, float]) -> float:
@@ -257,9 +262,9 @@ def marks_note(re: int) -> str:
 def study_fv(ctx: StudyContext) -> StudyResult:
     """Finite-volume reference against Ghia at each mesh; observed convergence of the deviations."""
     rows, checks, parts = [], [], []
-    for re in ctx.cases(REYNOLDS, "cavity FV"):
+    for re in ctx.cases([r for r in REYNOLDS if fv_sizes(ctx, r)], "cavity FV"):
         samples, curves = {}, {}
-        for n in fv_sizes(ctx):
+        for n in fv_sizes(ctx, re):
             result = fv_run(n, re)
             u_g, v_g = ghia(re)
             u = fv_velocity(result, centreline_points(u_g.coord, True))[0]
@@ -269,18 +274,22 @@ def study_fv(ctx: StudyContext) -> StudyResult:
                          "x_c": vortex.x, "y_c": vortex.y, "t_end": result.time, "steps": result.steps,
                          "steady": "yes" if result.steady else f"no ({result.residual:.2g})"})
             samples[n] = ghia_samples(re, lambda ug, vg, r=result: (
-                fv_velocity(r, centreline_points(ug.coord, True))[0], fv_velocity(r, centreline_points(vg.coord, False))[1]))
+                fv_velocity(r, centreline_points(ug.coord, True))[0],
+                fv_velocity(r, centreline_points(vg.coord, False))[1]))
             curves[f"FV {n}^2"] = profile_curves_fv(result)
         path = plot_profiles(ctx, re, curves, f"cavity_fv_profiles_re{re}")
         frame = pd.DataFrame([r for r in rows if r["Re"] == re])
         worst_dev = np.maximum(frame["max|u-uG|"], frame["max|v-vG|"]).to_numpy()
-        h = 1.0 / np.array(fv_sizes(ctx), dtype=float)
-        errors, order = self_convergence(samples)
-        parts.append(f"**Re = {re}.** Observed order of the max deviation from Ghia over {', '.join(frame.mesh)}: "
+        h = 1.0 / np.array(fv_sizes(ctx, re), dtype=float)
+        text = f"**Re = {re}.** "
+        if h.size >= 2:
+            errors, order = self_convergence(samples)
+            text += (f"Observed order of the max deviation from Ghia over {', '.join(frame.mesh)}: "
                      f"{observed_order(h, worst_dev):.2f}. Self-convergence max|f_n - f_2n| at Ghia's points: "
                      f"{', '.join(f'{e:.2e}' for e in errors)}"
-                     + (f" (order {order:.2f})" if np.isfinite(order) else "") + f". {marks_note(re)}\n\n"
-                     f"![FV profiles Re {re}]({ctx.figure_link(path)})\n")
+                     + (f" (order {order:.2f})" if np.isfinite(order) else "")
+                     + ". ")
+        parts.append(f"{text}{marks_note(re)}\n\n![FV profiles Re {re}]({ctx.figure_link(path)})\n")
         finest = worst_dev[-1]
         if ctx.full:
             band = 0.02 if re == 1000 else 0.01
@@ -290,11 +299,13 @@ def study_fv(ctx: StudyContext) -> StudyResult:
             checks.append(Check("cavity_fv", "FV max deviation at 64^2, Re 100", finest, 0.0, 0.01,
                                 "Re 100 is resolved at 64^2 (cell Re 1.6); the 128^2 target band applies"))
     table = markdown_table(pd.DataFrame(rows), "{:.4f}")
-    markdown = (f"Set-up: {SETUP_FV}. Meshes {', '.join(f'{n}^2' for n in fv_sizes(ctx))}; deviations at Ghia's "
-                f"interior points (no random numbers involved).\n\n{table}\n\n" + "\n".join(parts))
+    meshes = {re: fv_sizes(ctx, re) for re in REYNOLDS}
+    markdown = (f"Set-up: {SETUP_FV}; meshes per Re {meshes} ({'full' if ctx.full else 'quick'} size); deviations "
+                f"at Ghia's interior "
+                f"points (no random numbers involved).\n\n{table}\n\n" + "\n".join(parts))
     return StudyResult(name="cavity_fv", report="cavity", title="Finite-volume reference (seed column 'FV')",
                        markdown=markdown, checks=checks, tables={"fv": pd.DataFrame(rows)},
-                       parameters={"meshes": fv_sizes(ctx), "tolerance": FV_TOLERANCE})
+                       parameters={"meshes": {re: fv_sizes(ctx, re) for re in REYNOLDS}, "tolerance": FV_TOLERANCE})
 
 
 def mppm_plan(ctx: StudyContext) -> tuple[tuple[int, ...], tuple[int, ...], float]:
@@ -348,7 +359,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
         worst_of = {m: max(at_finest.loc[m, "max|u-uG|"], at_finest.loc[m, "max|v-vG|"]) for m in ("PS", "SD", "FV")}
         checks.append(Check("cavity_mppm", f"PS/SD max-deviation ratio, Re {re}, {meshes[-1]}^2",
                             worst_of["PS"] / worst_of["SD"], 1.0, np.inf,
-                            "issue 3 target 'SD better than PS' (SD is consistent, PS is O(1/delta) on irregular clouds)"))
+                            "issue 3 target 'SD better than PS' (SD is consistent, PS is O(1/delta) on "
+                            "irregular clouds)"))
         if ctx.full:
             checks.append(Check("cavity_mppm", f"SD max deviation at 128^2, Re {re}", worst_of["SD"], 0.0, 0.03,
                                 "issue 3 target for MPPM with SD on the 128^2 pressure mesh"))
@@ -475,7 +487,8 @@ def study_seed_observation(ctx: StudyContext) -> StudyResult:
                               "std(Q)/mean(Q), last 5 time units": flow_rate_variation(state.history_array())})
     var = pd.DataFrame(variation)
     markdown = (f"Set-up: {SETUP_MPPM}, but with 1, 4{', 9' if ctx.full else ''} particles per pressure cell "
-                f"(pressure mesh fixed at {n}^2, so only the particle spacing h_p changes); Re = 100; t = {t_end:g}.\n\n"
+                f"(pressure mesh fixed at {n}^2, so only the particle spacing h_p changes); Re = 100; "
+                f"t = {t_end:g}.\n\n"
                 f"{markdown_table(density, '{:.4f}')}\n\n*Denser particles:* {'; '.join(verdicts)}. The seed's "
                 "observation 'inaccurate results with denser particle distribution' for PS is "
                 f"**{'reproduced' if grows_by_method['PS'] else 'not reproduced'}** "
@@ -509,7 +522,8 @@ def study_cpu_time(ctx: StudyContext) -> StudyResult:
         checks.append(Check("cavity_cpu_time", f"SD/PS diffusion time, Re {re}", ratio, 0.0, 1.5,
                             "issue 3 target: SD's operator within 1.5x of PS (the seed's ratio is 28x)"))
         if ctx.full and re == 1000:
-            checks.append(Check("cavity_cpu_time", "Re 1000 SD 128^2 to t = 100, minutes", timing["sd"].wall_seconds / 60,
+            checks.append(Check("cavity_cpu_time", "Re 1000 SD 128^2 to t = 100, minutes",
+                                timing["sd"].wall_seconds / 60,
                                 0.0, 30.0, "issue 3 target on this 2-core machine"))
     frame = pd.DataFrame(rows)
     machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} logical CPUs, numba threads "

@@ -15,14 +15,13 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import pandas as pd
 
-from partflow.cpm.boundaries import constant_head, valve_closure
 from partflow.cpm.scalar import BURGERS, ScalarCPM, ScalarLaw, Trajectory, linear_advection, sample_particles
 from partflow.cpm.system_cpm import SystemCPM, SystemTrajectory
-from partflow.cpm.systems import IsothermalSystem, LinearAcousticSystem
+from partflow.cpm.systems import IsothermalSystem
 from partflow.exact.burgers import burgers_linear_profile, burgers_riemann, burgers_sine
 from partflow.exact.isothermal import isothermal_riemann
-from partflow.exact.water_hammer import linear_water_hammer
 from partflow.fv.hyperbolic1d import ScalarFVLaw, SystemFVLaw, solve_fv
 from partflow.validation import check_choice, check_integer, check_real
 
@@ -163,12 +162,16 @@ SHOCK_TUBES = {"tube1": (2.0, 0.0, 1.0, 0.0), "tube2": (1.0, 0.0, 1.0, -1.0), "t
 
 
 def run_shock_tube(name: str, method: str, size: int, *, t_end: float = 0.25, samples: int = 20_000,
-                   record: int = 0) -> CaseResult:
+                   record: int = 0, states: tuple[float, float, float, float] | None = None) -> CaseResult:
     """Seed "Shock Tube Problem (1)-(3)": ``(h_L, v_L | h_R, v_R)`` at ``x = 0.5`` on ``[0, 1]``,
     free (transmissive) ends, isothermal system without friction, compared at ``t_end`` (before
     any wave reaches an end). CPM: ``size`` uniform particles per family, ``add_spacing = 1/(size-1)``,
-    Heun steps at CFL 0.5 on ``add_spacing``; the initial jump is split with the Riemann middle state."""
-    hl, vl, hr, vr = SHOCK_TUBES[check_choice("tube", name, tuple(SHOCK_TUBES))]
+    Heun steps at CFL 0.5 on ``add_spacing``; the initial jump is split with the Riemann middle state.
+    ``states = (h_L, v_L, h_R, v_R)`` replaces the named tube's states."""
+    if states is None:
+        hl, vl, hr, vr = SHOCK_TUBES[check_choice("tube", name, tuple(SHOCK_TUBES))]
+    else:
+        hl, vl, hr, vr = (check_real(f"states[{i}]", v) for i, v in enumerate(states))
     method = check_choice("method", method, METHODS)
     size = check_integer("size", size, minimum=4)
     t_end = check_real("t_end", t_end, low=0.0, low_open=True)
@@ -213,80 +216,29 @@ def run_shock_tube(name: str, method: str, size: int, *, t_end: float = 0.25, sa
                       None, {"steps": result.steps})
 
 
-def reservoir_ghost(head: float) -> Callable[[np.ndarray, float], np.ndarray]:
-    """FV ghost state at a reservoir: ``w-`` from the first cell, ``h = h_B``, ``v = h_B - 2 w-``."""
-    def ghost(w: np.ndarray, t: float) -> np.ndarray:
-        w_minus = 0.5 * (w[0] - w[1])
-        return np.array([head, head - 2.0 * w_minus])
-    return ghost
+def sine_mass_drift(count: int, t_end: float = 0.3) -> float:
+    """``|int u(t) - int u(0)|`` of CPM for ``u0 = sin(2 pi x)`` (periodic, through the shock)."""
+    x, u, _ = sample_particles(BURGERS, lambda x: np.sin(2 * math.pi * x), 0.0, 1.0, count, periodic=True)
+    solver = ScalarCPM(BURGERS, x, u, x_left=0.0, x_right=1.0, add_spacing=2.0 / count, boundary="periodic")
+    start = solver.integral()
+    solver.advance(t_end)
+    return abs(solver.integral() - start)
 
 
-def valve_ghost(velocity: Callable[[float], float]) -> Callable[[np.ndarray, float], np.ndarray]:
-    """FV ghost state at a valve: ``w+`` from the last cell, ``v = v_B(t)``, ``h = 2 w+ - v_B``."""
-    def ghost(w: np.ndarray, t: float) -> np.ndarray:
-        vb = float(velocity(t))
-        return np.array([w[0] + w[1] - vb, vb])
-    return ghost
-
-
-def run_valve(method: str, size: int, *, v0: float = 1e-3, closure_time: float = 0.0, t0: float = 0.1,
-              system: str = "linear", t_end: float = 12.0, sample_interval: float = 2e-3,
-              record: int = 0) -> CaseResult:
-    """Seed "Sudden Valve Closure" / "Valve Closure Over Finite Time" on ``[0, 1]`` without friction:
-    ``h(x, 0) = 0``, ``v(x, 0) = v0``; reservoir ``h(0, t) = 0``; valve ``v(1, t)`` from
-    :func:`valve_closure` (sudden at ``t0`` if ``closure_time = 0``, else the cosine law).
-    ``system``: ``"linear"`` (linear water hammer) or ``"isothermal"`` (the seed's system).
-    Returns the head history at the valve, sampled every ``sample_interval`` at
-    ``t = (k + 1/2) sample_interval``, against the exact linear solution; ``l1`` is
-    ``mean |h - h_exact| / v0`` over the samples. CPM: ``size`` particles per family,
-    ``add_spacing = 1/(size - 1)``, CFL 0.5; FV: characteristic ghost cells, CFL 0.8."""
-    method = check_choice("method", method, METHODS)
-    size = check_integer("size", size, minimum=4)
-    v0 = check_real("v0", v0, low=0.0, low_open=True)
-    model = {"linear": LinearAcousticSystem, "isothermal": IsothermalSystem}[
-        check_choice("system", system, ("linear", "isothermal"))]()
-    valve = valve_closure(v0, t0, closure_time)
-    times = (np.arange(int(t_end / sample_interval)) + 0.5) * sample_interval
-    start = time.perf_counter()
-    trajectory = None
-    if method == "cpm":
-        solver = SystemCPM.from_profile(model, lambda x: 0.0 * x, lambda x: v0 + 0.0 * x, x_left=0.0,
-                                        x_right=1.0, count=size, add_spacing=1.0 / (size - 1),
-                                        left=constant_head(0.0), right=valve, merge_jump=1e-6 * v0)
-        head = np.array([hv[0] for hv in solver.run(times, probe=1.0)])
-        if record:
-            trajectory = SystemTrajectory()
-            replay = SystemCPM.from_profile(model, lambda x: 0.0 * x, lambda x: v0 + 0.0 * x, x_left=0.0,
-                                            x_right=1.0, count=size, add_spacing=1.0 / (size - 1),
-                                            left=constant_head(0.0), right=valve, merge_jump=1e-6 * v0)
-            replay.run(np.linspace(0.0, t_end, record + 1)[1:], trajectory)
-        count = solver.particle_count()
-    else:
-        result = solve_fv(SystemFVLaw(model), lambda x: np.array([0.0 * x, v0 + 0.0 * x]), x_left=0.0,
-                          x_right=1.0, cells=size, t_end=t_end, scheme=method, left=reservoir_ghost(0.0),
-                          right=valve_ghost(valve.velocity), probe_cell=size - 1)
-        t_hist = np.array([0.0] + [t for t, _ in result.history])
-        last = np.array([[0.0, v0]] + [w for _, w in result.history])
-        wall = last[:, 0] + last[:, 1] - np.array([valve.velocity(t) for t in t_hist])
-        head = np.interp(times, t_hist, wall)
-        count = size
-    cpu = time.perf_counter() - start
-    exact = np.array([linear_water_hammer(np.array([1.0]), float(t), h_reservoir=0.0, v_initial=v0,
-                                          valve_velocity=lambda tb: np.array([valve.velocity(float(s))
-                                                                              for s in tb]))[0][0]
-                      for t in times])
-    l1 = float(np.mean(np.abs(head - exact)) / v0)
-    return CaseResult("valve", method, count, l1, cpu, times, head[None], exact[None], [], [], trajectory,
-                      {"max_error": float(np.max(np.abs(head - exact)) / v0)})
-
-
-def head_rise_and_period(times: np.ndarray, head: np.ndarray, v0: float, t0: float) -> tuple[float, float]:
-    """Joukowsky rise ``mean(h)/v0`` over ``(t0 + 0.2, t0 + 1.8)`` (the first plateau) and the period:
-    the mean spacing of the upward crossings of the mean head ``h = 0`` (from ``h < 0`` to ``h > 0``,
-    located by linear interpolation between samples)."""
-    plateau = (times > t0 + 0.2) & (times < t0 + 1.8)
-    rise = float(np.mean(head[plateau]) / v0)
-    up = np.flatnonzero((head[:-1] < 0.0) & (head[1:] >= 0.0))
-    crossings = times[up] - head[up] * (times[up + 1] - times[up]) / (head[up + 1] - head[up])
-    period = float(np.mean(np.diff(crossings))) if crossings.size >= 2 else float("nan")
-    return rise, period
+def sweep(runner: Callable[[str, int], CaseResult], sizes: dict[str, list[int]],
+          progress: Callable = iter) -> tuple[pd.DataFrame, dict[str, CaseResult]]:
+    """Run ``runner(method, size)`` for every method and size (after one untimed warm-up run per
+    method, so that numba compilation is not timed). Returns the table (initial and final size,
+    L1, shock-position error, CPU time) and the result of each method's last size."""
+    for method, ns in sizes.items():
+        runner(method, ns[0])
+    rows = []
+    finest: dict[str, CaseResult] = {}
+    for method, n in progress([(m, n) for m, ns in sizes.items() for n in ns]):
+        r = runner(method, n)
+        shock_error = max((abs(a - b) for a, b in zip(r.shock_positions, r.exact_shock_positions, strict=False)),
+                          default=float("nan"))
+        rows.append({"method": method, "N (initial)": n, "size (final)": r.size, "L1": r.l1,
+                     "shock position error": shock_error, "CPU s": r.cpu_seconds})
+        finest[method] = r
+    return pd.DataFrame(rows), finest

@@ -20,26 +20,18 @@ and a coincident pair (old and new value) when the incoming value jumps by more 
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from partflow.cpm.boundaries import Boundary, FreeBoundary, HeadBoundary, VelocityBoundary
 from partflow.cpm.impl.interpolation import interpolate_nodes
+from partflow.cpm.system_shocks import ShockParticle, ShockParticleMixin
+from partflow.cpm.system_walls import WallMixin
 from partflow.cpm.systems import CharacteristicSystem, satisfies_lax, solve_shock
 from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
 from partflow.validation import check_finite_array, check_integer, check_real
-
-
-@dataclass
-class ShockParticle:
-    """A ``family``-shock at ``x`` between invariant vectors ``w_left`` and ``w_right``."""
-
-    family: int
-    x: float
-    w_left: np.ndarray
-    w_right: np.ndarray
-    sigma: float
 
 
 @dataclass
@@ -63,7 +55,7 @@ class SystemCPMStats:
     crossings: int = 0
 
 
-class SystemCPM:
+class SystemCPM(ShockParticleMixin, WallMixin):
     """CPM for a :class:`CharacteristicSystem` on ``[x_left, x_right]``.
 
     Build one with :meth:`from_profile`. ``left``/``right`` are boundary conditions from
@@ -110,8 +102,9 @@ class SystemCPM:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_profile(cls, system: CharacteristicSystem, h0, v0, *, x_left: float, x_right: float,
-                     count: int, jumps: tuple[float, ...] = (), **options) -> SystemCPM:
+    def from_profile(cls, system: CharacteristicSystem, h0: Callable[[np.ndarray], np.ndarray],
+                     v0: Callable[[np.ndarray], np.ndarray], *, x_left: float, x_right: float, count: int,
+                     jumps: tuple[float, ...] = (), **options: object) -> SystemCPM:
         """Particles of every family at ``count`` uniform positions with the invariants of
         ``h0(x), v0(x)``; each jump location is split with the system's Riemann middle states into
         one wave per family: a shock particle if the Lax condition holds, otherwise a coincident
@@ -213,140 +206,6 @@ class SystemCPM:
     def _shock_x(self) -> np.ndarray:
         return np.array([s.x for s in self.shocks], dtype=float)
 
-    def _outgoing_at_wall(self, at_left: bool) -> float:
-        """Seed "Boundary Condition": the outgoing invariant interpolated at the wall between the
-        last particle inside and the first one that has left."""
-        k = 1 - self._incoming_family(at_left) if self.system.families == 2 else 0
-        cx, cl, cr = self._chain(k, self.x, self.w, self._shock_x(), walls=False)
-        edge = np.array([self.x_left if at_left else self.x_right])
-        return float(interpolate_nodes(cx, cl, cr, cx.size, edge, 1 if at_left else -1)[0])
-
-    # ------------------------------------------------------------------ shocks
-    def _one_sided(self, j: int, x: np.ndarray, w: np.ndarray, index: int, positions: np.ndarray,
-                   left: bool) -> float | None:
-        """Value of ``w_j`` next to shock ``index`` on one side: the nearer of the closest family-``j``
-        particle and the closest other shock (its facing state) on that side."""
-        position = positions[index]
-        if left:
-            i = np.searchsorted(x, position, side="left") - 1
-            particle = (x[i], w[i]) if i >= 0 else None
-            shock = (positions[index - 1], self.shocks[index - 1].w_right[j]) if index > 0 else None
-            pick = max if particle and shock else None
-        else:
-            i = np.searchsorted(x, position, side="right")
-            particle = (x[i], w[i]) if i < x.size else None
-            shock = ((positions[index + 1], self.shocks[index + 1].w_left[j])
-                     if index + 1 < len(self.shocks) else None)
-            pick = min if particle and shock else None
-        if pick is not None:
-            nearer = pick(particle[0], shock[0])
-            return float(shock[1] if nearer == shock[0] else particle[1])
-        found = particle or shock
-        return None if found is None else float(found[1])
-
-    def _update_shock(self, index: int, x: list[np.ndarray], w: list[np.ndarray], positions: np.ndarray) -> None:
-        """Incoming invariants from the nearest nodes, outgoing ones and speed from RH."""
-        shock = self.shocks[index]
-        wl = shock.w_left.copy()
-        wr = shock.w_right.copy()
-        for j in range(self.system.families):
-            if j >= shock.family:
-                value = self._one_sided(j, x[j], w[j], index, positions, left=True)
-                wl[j] = wl[j] if value is None else value
-            if j <= shock.family:
-                value = self._one_sided(j, x[j], w[j], index, positions, left=False)
-                wr[j] = wr[j] if value is None else value
-        shock.w_left, shock.w_right, shock.sigma = solve_shock(self.system, shock.family, wl, wr, shock.sigma)
-
-    def _interact(self, old_x: list[np.ndarray], old_shock_x: np.ndarray, x: list[np.ndarray],
-                  w: list[np.ndarray], count: bool) -> tuple[list[np.ndarray], list[np.ndarray]]:
-        """Shocks moved from ``old_shock_x`` to their present positions and particles from ``old_x``
-        to ``x``: absorb each shock's own family that reached it, update the shock states, and
-        reset the invariant of any other particle that crossed it to the value on its new side
-        (two sweeps, so that a reset particle can feed a neighbouring shock)."""
-        x, w, old_x = list(x), [v.copy() for v in w], list(old_x)
-
-        def sides(j: int, shock: ShockParticle, before: float) -> tuple[np.ndarray, np.ndarray]:
-            side_old = np.sign(old_x[j] - before)
-            side_old[side_old == 0] = np.sign(j - shock.family)
-            side_new = np.sign(x[j] - shock.x)
-            side_new[side_new == 0] = side_old[side_new == 0]
-            return side_old, side_new
-
-        for shock, before in zip(self.shocks, old_shock_x, strict=True):
-            k = shock.family
-            side_old, side_new = sides(k, shock, before)
-            keep = side_new == side_old
-            if count:
-                self.stats.absorbed += int((~keep).sum())
-            x[k], w[k], old_x[k] = x[k][keep], w[k][keep], old_x[k][keep]
-        positions = self._shock_x()
-        for sweep in range(2):
-            for index in range(len(self.shocks)):
-                self._update_shock(index, x, w, positions)
-            for shock, before in zip(self.shocks, old_shock_x, strict=True):
-                for j in range(self.system.families):
-                    if j == shock.family:
-                        continue
-                    side_old, side_new = sides(j, shock, before)
-                    crossed = side_new != side_old
-                    w[j][crossed] = np.where(side_new[crossed] > 0, shock.w_right[j], shock.w_left[j])
-                    if count and sweep == 0:
-                        self.stats.crossings += int(crossed.sum())
-        return x, w
-
-    def _form_shocks(self) -> None:
-        """Crossed (or coincident and converging) neighbours of one family become a shock."""
-        m = self.system.families
-        chains = self._chains(self.x, self.w, self._shock_x())
-        for k in range(m):
-            x = self.x[k]
-            if x.size < 2:
-                continue
-            lam = self.system.speeds(self._invariants_at(k, x, self.w[k], chains))[k]
-            gap = np.diff(x)
-            tol = 1e-12 * (1.0 + np.abs(x[1:]))
-            hits = np.flatnonzero((gap < -tol) | ((gap <= tol) & (lam[:-1] > lam[1:])))
-            taken = np.zeros(x.size, dtype=bool)
-            new: list[ShockParticle] = []
-            for i in hits:
-                if taken[i] or taken[i + 1]:
-                    continue
-                position = 0.5 * (x[i] + x[i + 1])
-                others = [j for j in range(m) if j != k]
-                wl = np.empty(m)
-                wr = np.empty(m)
-                wl[k], wr[k] = self.w[k][i], self.w[k][i + 1]
-                for j in others:
-                    cx, cl, cr = chains[j]
-                    wl[j] = interpolate_nodes(cx, cl, cr, cx.size, np.array([position]), -1)[0]
-                    wr[j] = interpolate_nodes(cx, cl, cr, cx.size, np.array([position]), 1)[0]
-                shock = ShockParticle(k, position, wl, wr, 0.5 * float(lam[i] + lam[i + 1]))
-                shock.w_left, shock.w_right, shock.sigma = solve_shock(self.system, k, wl, wr, shock.sigma)
-                if satisfies_lax(self.system, k, shock.w_left, shock.w_right, shock.sigma):
-                    taken[i] = taken[i + 1] = True
-                    new.append(shock)
-            if new:
-                self.x[k], self.w[k] = x[~taken], self.w[k][~taken]
-                self.shocks.extend(new)
-                self.stats.shocks_created += len(new)
-        self.shocks.sort(key=lambda s: (s.x, s.family))
-        for k in range(m):
-            order = np.argsort(self.x[k], kind="stable")
-            self.x[k], self.w[k] = self.x[k][order], self.w[k][order]
-
-    def _dissolve_weak_shocks(self) -> None:
-        """A shock that fails Lax's condition is replaced by a coincident pair of its family."""
-        for shock in list(self.shocks):
-            if satisfies_lax(self.system, shock.family, shock.w_left, shock.w_right, shock.sigma):
-                continue
-            k = shock.family
-            self.shocks.remove(shock)
-            at = np.searchsorted(self.x[k], shock.x)
-            self.x[k] = np.insert(self.x[k], at, [shock.x, shock.x])
-            self.w[k] = np.insert(self.w[k], at, [shock.w_left[k], shock.w_right[k]])
-
-    # ------------------------------------------------------------------ time stepping
     def _step(self, dt: float) -> None:
         m = self.system.families
         sx0 = self._shock_x()
@@ -357,14 +216,16 @@ class SystemCPM:
         x_pred = [self.x[k] + dt * lam0[k] for k in range(m)]
         for shock, position in zip(self.shocks, sx0 + dt * sig0, strict=True):
             shock.x = float(position)
-        x_int, w_int = self._interact(self.x, sx0, x_pred, self.w, count=False)
+        friction = getattr(self.system, "friction", 0.0) > 0.0
+        w_pred = [self.system.relax(k, self.w[k], w0[k], dt) for k in range(m)] if friction else self.w
+        x_int, w_int = self._interact(self.x, sx0, x_pred, w_pred, count=False)
         sig1 = np.array([s.sigma for s in self.shocks], dtype=float)
         chains = self._chains(x_int, w_int, self._shock_x())
-        w1 = [self._invariants_at(k, x_pred[k], self.w[k], chains) for k in range(m)]
+        w1 = [self._invariants_at(k, x_pred[k], w_pred[k], chains) for k in range(m)]
         lam1 = [self.system.speeds(w1[k])[k] for k in range(m)]
         x_new = [self.x[k] + 0.5 * dt * (lam0[k] + lam1[k]) for k in range(m)]
         w_new = self.w
-        if getattr(self.system, "friction", 0.0) > 0.0:
+        if friction:  # seed update with the other invariant averaged over the step (Heun)
             w_new = [self.system.relax(k, self.w[k], 0.5 * (w0[k] + w1[k]), dt) for k in range(m)]
         for shock, position in zip(self.shocks, sx0 + 0.5 * dt * (sig0 + sig1), strict=True):
             shock.x = float(position)
@@ -388,73 +249,6 @@ class SystemCPM:
             if not (np.all(np.isfinite(self.x[k])) and np.all(np.isfinite(self.w[k]))):
                 raise SimulationBlowUpError(f"non-finite particle state in family {k} at t = {self.time:g}",
                                             step=self.stats.steps, time=self.time)
-
-    def _walls(self) -> None:
-        """Remove particles that left; set the wall nodes; emit particles at the walls.
-
-        A jump that left through the wall during the step (a coincident pair or a shock of the
-        outgoing family) is answered by a coincident pair of the incoming family placed where its
-        characteristic has travelled since the jump reached the wall; so is a breakpoint of the
-        boundary law. Otherwise a particle is emitted at the wall when the gap exceeds
-        ``add_spacing``.
-        """
-        for at_left in (True, False):
-            edge = self.x_left if at_left else self.x_right
-            bc = self._boundary(at_left)
-            outside = [(x < edge) if at_left else (x > edge) for x in self.x]
-            leaving = [s for s in self.shocks if (s.x < edge if at_left else s.x > edge)]
-            elapsed = None
-            if not isinstance(bc, FreeBoundary):
-                k_out = 1 - self._incoming_family(at_left)
-                x_out, w_out = self.x[k_out], self.w[k_out]
-                lam_out = abs(float(self.system.speeds(self._wall_state(at_left, self.wall[at_left])[:, None])
-                                    [k_out, 0]))
-                gone = np.flatnonzero(outside[k_out])
-                for i in gone:
-                    j = i + 1 if at_left else i - 1
-                    if 0 <= j < x_out.size and abs(x_out[j] - x_out[i]) <= 1e-12 * (1.0 + abs(edge)) \
-                            and w_out[i] != w_out[j]:
-                        elapsed = abs(x_out[i] - edge) / max(lam_out, 1e-300)
-                for shock in leaving:
-                    elapsed = abs(shock.x - edge) / max(abs(shock.sigma), 1e-300)
-            self.shocks = [s for s in self.shocks if s not in leaving]
-            for k in range(self.system.families):
-                idx = np.flatnonzero(outside[k])
-                drop = idx[:-1] if at_left else idx[1:]
-                if drop.size:
-                    keep = np.ones(self.x[k].size, dtype=bool)
-                    keep[drop] = False
-                    self.x[k], self.w[k] = self.x[k][keep], self.w[k][keep]
-            if isinstance(bc, FreeBoundary):
-                continue
-            k_in = self._incoming_family(at_left)
-            old = self.wall[at_left]
-            new = bc.incoming(self._outgoing_at_wall(at_left), self.time, at_left)
-            self.wall[at_left] = new
-            on_break = any(abs(self.time - b) <= 1e-12 * max(1.0, abs(b)) for b in bc.breakpoints)
-            if (elapsed is not None or on_break) and new != old:
-                lam_in = abs(float(self.system.speeds(self._wall_state(at_left, new)[:, None])[k_in, 0]))
-                depth = 0.0 if elapsed is None else elapsed * lam_in
-                self._insert(k_in, edge + depth if at_left else edge - depth,
-                             [new, old] if at_left else [old, new])
-                self.stats.emissions += 2
-                continue
-            x_in = self.x[k_in]
-            if x_in.size == 0 or ((x_in[0] - edge) if at_left else (edge - x_in[-1])) > self.add_spacing:
-                self._insert(k_in, edge, [new])
-                self.stats.emissions += 1
-
-    def _wall_state(self, at_left: bool, incoming: float) -> np.ndarray:
-        w = np.empty(self.system.families)
-        k_in = self._incoming_family(at_left)
-        w[k_in] = incoming
-        w[1 - k_in] = self._outgoing_at_wall(at_left)
-        return w
-
-    def _insert(self, k: int, position: float, values: list[float]) -> None:
-        at = np.searchsorted(self.x[k], position, side="left" if position <= self.x_left else "right")
-        self.x[k] = np.insert(self.x[k], at, [position] * len(values))
-        self.w[k] = np.insert(self.w[k], at, values)
 
     def _manage(self) -> None:
         """Seed "Particle Management": midpoint additions in wide gaps, merges of close smooth pairs."""
@@ -518,8 +312,8 @@ class SystemCPM:
         raise SimulationBlowUpError(f"max_steps = {max_steps} reached at t = {self.time:g}",
                                     step=self.stats.steps, time=self.time)
 
-    def run(self, times, trajectory: SystemTrajectory | None = None, probe: float | None = None
-            ) -> list[tuple[float, float]]:
+    def run(self, times: Sequence[float] | np.ndarray, trajectory: SystemTrajectory | None = None,
+            probe: float | None = None) -> list[tuple[float, float]]:
         """Advance through ``times``; record positions into ``trajectory``; return ``(h, v)`` at
         ``probe`` (a position) after each time, if given."""
         samples: list[tuple[float, float]] = []

@@ -50,3 +50,18 @@ def linear_water_hammer(x: np.ndarray, t: float, *, h_reservoir: float, v_initia
     wp = w_plus(xq.copy(), times)
     wm = w_minus(xq.copy(), times)
     return wp + wm, wp - wm
+
+
+def forced_response(x: np.ndarray, t: float, *, h0: float, friction: float, amplitude: float,
+                    omega: float) -> tuple[np.ndarray, np.ndarray]:
+    """Periodic state of linear water hammer with friction ``lambda`` forced by
+    ``h(0, t) = h0 + a0 sin(omega t)``, ``h(1, t) = 0``: ``h = h0 (1 - x) + Im(H e^{i omega t})``,
+    ``v = h0/lambda + Im(V e^{i omega t})`` with ``H = a0 sinh(k (1 - x))/sinh k``,
+    ``k^2 = i omega (i omega + lambda)``, ``V = -H'/(i omega + lambda)`` (transients excluded)."""
+    k = np.sqrt(1j * omega * (1j * omega + friction))
+    big_h = amplitude * np.sinh(k * (1.0 - x)) / np.sinh(k)
+    big_v = amplitude * k * np.cosh(k * (1.0 - x)) / np.sinh(k) / (1j * omega + friction)
+    phase = np.exp(1j * omega * t)
+    return h0 * (1.0 - x) + np.imag(big_h * phase), h0 / friction + np.imag(big_v * phase)
+
+

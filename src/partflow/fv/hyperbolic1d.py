@@ -8,8 +8,8 @@ forward Euler. *Van Leer*: the primitive variables are reconstructed linearly in
 the Van Leer limited slope ``s_i = (a b + |a b|)/(a + b)`` (``a, b`` the one-sided differences,
 ``s = 0`` where they differ in sign), the same upwind flux is applied to the face values, and
 time advances with the two-stage SSP Runge-Kutta (Heun) method. ``dt = CFL dx / max |lambda|``.
-Boundaries use two ghost cells: periodic, or a function giving the ghost primitive state from
-the nearest interior cell and the time.
+Boundaries use two ghost cells: periodic, transmissive, or a rule giving the wall state from the
+interior state extrapolated to the wall and the time.
 """
 
 from __future__ import annotations
@@ -107,8 +107,10 @@ def solve_fv(law: FVLaw, initial: Callable[[np.ndarray], np.ndarray], *, x_left:
              probe_cell: int | None = None) -> FVResult:
     """Solve from the primitive ``initial(x)`` (shape ``(m, N)``) to ``t_end``.
 
-    ``left(w_inner, t)``/``right(w_inner, t)`` give the ghost primitive state (shape ``(m,)``)
-    from the primitive state of the nearest interior cell; ``None`` copies it (transmissive).
+    ``left(w_wall, t)``/``right(w_wall, t)`` return the primitive state at the wall (shape ``(m,)``)
+    given the interior state extrapolated to the wall (nearest cell for UD, linear through the two
+    nearest cells for Van Leer); UD uses it in both ghost cells, Van Leer mirrors the interior
+    through it (second order); ``None`` copies the nearest cell (transmissive).
     ``probe_cell`` stores ``(t, primitive state of that cell)`` after every step in ``history``.
     """
     xl = check_real("x_left", x_left)
@@ -128,9 +130,19 @@ def solve_fv(law: FVLaw, initial: Callable[[np.ndarray], np.ndarray], *, x_left:
     def padded(w: np.ndarray, t: float) -> np.ndarray:
         if periodic:
             return np.concatenate([w[:, -2:], w, w[:, :2]], axis=1)
-        gl = w[:, 0] if left is None else np.asarray(left(w[:, 0], t), dtype=float)
-        gr = w[:, -1] if right is None else np.asarray(right(w[:, -1], t), dtype=float)
-        return np.concatenate([gl[:, None], gl[:, None], w, gr[:, None], gr[:, None]], axis=1)
+        ends = []
+        for rule, inner in ((left, w[:, :2]), (right, w[:, -1:-3:-1])):
+            if rule is None:
+                ends.append((inner[:, 0], inner[:, 0]))
+                continue
+            estimate = inner[:, 0] if scheme == "upwind" else 1.5 * inner[:, 0] - 0.5 * inner[:, 1]
+            wall = np.asarray(rule(estimate, t), dtype=float)
+            if scheme == "upwind":
+                ends.append((wall, wall))
+            else:  # mirror through the wall state: the reconstructed face value is the wall state
+                ends.append((2.0 * wall - inner[:, 0], 2.0 * wall - inner[:, 1]))
+        (l1, l2), (r1, r2) = ends
+        return np.concatenate([l2[:, None], l1[:, None], w, r1[:, None], r2[:, None]], axis=1)
 
     def rate(u: np.ndarray, t: float) -> np.ndarray:
         w = padded(law.primitive(u), t)

@@ -54,7 +54,7 @@ def box_wall_particles(lower: tuple[float, float], upper: tuple[float, float], c
 
 def keep_inside(positions: np.ndarray, lower: tuple[float, float], upper: tuple[float, float],
                 margin: float) -> np.ndarray:
-    """Clip fluid ``positions`` into ``[lower + margin, upper - margin]`` (in place); return a mask of the moved ones."""
+    """Clip fluid ``positions`` into ``[lower + margin, upper - margin]`` in place; return the moved-mask."""
     moved = np.zeros(positions.shape[0], dtype=bool)
     for k in range(2):
         low, high = lower[k] + margin, upper[k] - margin

@@ -155,6 +155,14 @@ def _invert_with_condition(a, inverse, m):
     return norm_a * _one_norm(inverse, m)
 
 
+@nb.njit(cache=True, inline="always")
+def _row_dot(g, tbuf, k, m):
+    """``g . t_k`` for the stored test vectors (written out for m = 2 and 5 so it unrolls)."""
+    if m == 5:
+        return g[0] * tbuf[0, k] + g[1] * tbuf[1, k] + g[2] * tbuf[2, k] + g[3] * tbuf[3, k] + g[4] * tbuf[4, k]
+    return g[0] * tbuf[0, k] + g[1] * tbuf[1, k]
+
+
 @nb.njit(cache=True, parallel=True)
 def smoothing_difference_kernel(positions, re, lengths, periodic, cells_per_dim, cells, op_indptr, op_indices,
                                 want_laplacian, want_gradient, max_condition,
@@ -176,7 +184,7 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, cells_per_dim,
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         buffers = neighbour_buffers(cells[4])
         buf_j, buf_x, buf_y, buf_r2 = buffers
-        tbuf = np.empty((cells[4], m))
+        tbuf = np.empty((m, cells[4]))
         moments = np.empty(16)
         cmat = np.empty((m, m))
         inverse = np.empty((m, m))
@@ -194,7 +202,7 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, cells_per_dim,
                 rho2 = buf_r2[k] * inv_re2
                 if not (rho2 > 0.0 and rho2 < 1.0):
                     for r in range(m):
-                        tbuf[k, r] = 0.0
+                        tbuf[r, k] = 0.0
                     continue
                 used += 1
                 x = buf_x[k] * inv_re
@@ -209,17 +217,17 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, cells_per_dim,
                 a_xxx += g2x * x * x
                 b_xxx += g4xx * x
                 b_xxxx += g4xx * x * x
-                tbuf[k, 0] = g2x
+                tbuf[0, k] = g2x
                 if d == 1:
-                    tbuf[k, 1] = g4xx
+                    tbuf[1, k] = g4xx
                     continue
                 g2y = g2 * y
                 g4xy = g4 * x * y
                 g4yy = g4 * y * y
-                tbuf[k, 1] = g2y
-                tbuf[k, 2] = g4xx
-                tbuf[k, 3] = g4xy
-                tbuf[k, 4] = g4yy
+                tbuf[1, k] = g2y
+                tbuf[2, k] = g4xx
+                tbuf[3, k] = g4xy
+                tbuf[4, k] = g4yy
                 a_xy += g2x * y
                 a_yy += g2y * y
                 a_xxy += g2x * x * y
@@ -254,10 +262,7 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, cells_per_dim,
             if want_laplacian:
                 diag = 0.0
                 for k in range(count):
-                    a = 0.0
-                    for r in range(m):
-                        a += glap[r] * tbuf[k, r]
-                    a *= inv_re2
+                    a = _row_dot(glap, tbuf, k, m) * inv_re2
                     laplacian[base + 1 + k] = a
                     diag -= a
                 laplacian[base] = diag
@@ -265,10 +270,7 @@ def smoothing_difference_kernel(positions, re, lengths, periodic, cells_per_dim,
                 for q in range(d):
                     diag = 0.0
                     for k in range(count):
-                        a = 0.0
-                        for r in range(m):
-                            a += inverse[q, r] * tbuf[k, r]
-                        a *= inv_re
+                        a = _row_dot(inverse[q], tbuf, k, m) * inv_re
                         gradient[q, base + 1 + k] = a
                         diag -= a
                     gradient[q, base] = diag
