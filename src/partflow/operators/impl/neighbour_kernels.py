@@ -101,11 +101,11 @@ def neighbour_buffers(capacity):
 
 
 @nb.njit(cache=True, inline="always")
-def gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers):
+def gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers, store=True):
     """Neighbours of particle ``i`` within re (self excluded) into ``buffers``; returns their number.
 
     The buffers receive the index j, x_j - x_i and y_j - y_i (minimum image through the
-    periodic cell shifts) and the squared distance.
+    periodic cell shifts) and the squared distance; ``store=False`` only counts.
     """
     coords, order, start, sorted_positions, _ = cells
     buf_j, buf_x, buf_y, buf_r2 = buffers
@@ -137,10 +137,11 @@ def gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells
                 dy = sorted_positions[s, 1] + oy
                 r2 = dx * dx + dy * dy
                 j = order[s]
-                buf_j[count] = j
-                buf_x[count] = dx
-                buf_y[count] = dy
-                buf_r2[count] = r2
+                if store:
+                    buf_j[count] = j
+                    buf_x[count] = dx
+                    buf_y[count] = dy
+                    buf_r2[count] = r2
                 count += (r2 <= re2) & (j != i)
     return count
 
@@ -157,7 +158,8 @@ def count_neighbours(positions, re, lengths, periodic, cells_per_dim, cells):
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         buffers = neighbour_buffers(cells[4])
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            counts[i + 1] = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers)
+            counts[i + 1] = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers,
+                                              False)
     for i in range(n):
         counts[i + 1] += counts[i]
     return counts
