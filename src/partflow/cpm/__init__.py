@@ -1,7 +1,50 @@
 """Characteristic particle method (CPM) for 1-D hyperbolic problems (seed slides from
-"Characteristic particle method (CPM)" on): scalar laws in :mod:`partflow.cpm.scalar`,
-2x2 systems in characteristic form in :mod:`partflow.cpm.systems`."""
+"Characteristic particle method (CPM)" on): scalar laws in :mod:`partflow.cpm.scalar`, systems in
+characteristic form in :mod:`partflow.cpm.systems` and :mod:`partflow.cpm.system_cpm`, boundary
+conditions in :mod:`partflow.cpm.boundaries`, the seed's cases in :mod:`partflow.cpm.cases` and
+:mod:`partflow.cpm.water_hammer_cases`."""
 
+from partflow.cpm.boundaries import (
+    FreeBoundary,
+    HeadBoundary,
+    VelocityBoundary,
+    constant_head,
+    periodic_head,
+    valve_closure,
+)
 from partflow.cpm.scalar import BURGERS, ScalarCPM, ScalarLaw, Trajectory, linear_advection, sample_particles
+from partflow.cpm.system_cpm import ShockParticle, SystemCPM, SystemTrajectory
+from partflow.cpm.systems import (
+    CharacteristicSystem,
+    IsothermalSystem,
+    LinearAcousticSystem,
+    WaterHammerSystem,
+    rankine_hugoniot_residual,
+    satisfies_lax,
+    solve_shock,
+)
 
-__all__ = ["BURGERS", "ScalarCPM", "ScalarLaw", "Trajectory", "linear_advection", "sample_particles"]
+__all__ = [
+    "BURGERS",
+    "CharacteristicSystem",
+    "FreeBoundary",
+    "HeadBoundary",
+    "IsothermalSystem",
+    "LinearAcousticSystem",
+    "ScalarCPM",
+    "ScalarLaw",
+    "ShockParticle",
+    "SystemCPM",
+    "SystemTrajectory",
+    "Trajectory",
+    "VelocityBoundary",
+    "WaterHammerSystem",
+    "constant_head",
+    "linear_advection",
+    "periodic_head",
+    "rankine_hugoniot_residual",
+    "sample_particles",
+    "satisfies_lax",
+    "solve_shock",
+    "valve_closure",
+]

@@ -10,10 +10,8 @@ a reservoir head ``h_B`` gives ``w_in = h_B - w_out``; a valve velocity ``v_B`` 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
-
-import numpy as np
 
 from partflow.validation import check_real
 
@@ -84,8 +82,3 @@ def valve_closure(v0: float, t0: float = 0.0, closure_time: float = 0.0) -> Velo
         return 0.0
 
     return VelocityBoundary(velocity, (t0,) if tc == 0.0 else ())
-
-
-def valve_velocity_array(boundary: VelocityBoundary, times: Sequence[float] | np.ndarray) -> np.ndarray:
-    """The valve law evaluated at many times (for the exact solution)."""
-    return np.array([boundary.velocity(float(t)) for t in np.atleast_1d(times)])

@@ -62,6 +62,7 @@ class ScalarCase:
     inflow_left: float | None = None
     evaluation: tuple[float, float] | None = None
     exact_shocks: Callable[[float], list[float]] | None = None
+    description: str = ""
 
 
 def _pulse(x: np.ndarray) -> np.ndarray:
@@ -72,17 +73,25 @@ def _pulse(x: np.ndarray) -> np.ndarray:
 SCALAR_CASES: dict[str, ScalarCase] = {
     "advection": ScalarCase(
         "advection", linear_advection(1.0), 0.0, 1.0, 1.25, _pulse,
-        lambda x, t: _pulse(x - t), jumps=(0.25, 0.5), periodic=True),
+        lambda x, t: _pulse(x - t), jumps=(0.25, 0.5), periodic=True,
+        description="u_t + u_x = 0 on the periodic [0, 1), u0 = box 1 on (0.25, 0.5) + exp(-200 (x-0.75)^2), "
+                    "t = 1.25."),
     "linear": ScalarCase(
         "linear", BURGERS, -1.0, 1.0, 0.5, lambda x: -x, lambda x, t: burgers_linear_profile(x, t),
-        evaluation=(-0.5, 0.5)),
+        evaluation=(-0.5, 0.5),
+        description="Burgers, u0 = -x on [-1, 1], t = 0.5 (focus at t = 1); no inflow particles, error on "
+                    "[-0.5, 0.5] (the region fed by the initial particles); FV with exact Dirichlet walls."),
     "step": ScalarCase(
         "step", BURGERS, -1.0, 1.0, 0.5, lambda x: np.where(x < -0.5, 1.0, 0.5),
         lambda x, t: burgers_riemann(x, t, u_left=1.0, u_right=0.5, x0=-0.5), jumps=(-0.5,),
-        inflow_left=1.0, exact_shocks=lambda t: [-0.5 + 0.75 * t]),
+        inflow_left=1.0, exact_shocks=lambda t: [-0.5 + 0.75 * t],
+        description="Burgers, u0 = 1 (x < -0.5), 0.5 (x > -0.5) on [-1, 1], t = 0.5, exact shock at "
+                    "-0.5 + 0.75 t; inflow u = 1 at x = -1, outflow at x = 1; FV transmissive ghosts."),
     "sine": ScalarCase(
         "sine", BURGERS, 0.0, 1.0, 0.3, lambda x: np.sin(2.0 * math.pi * x), burgers_sine, periodic=True,
-        exact_shocks=lambda t: [0.5] if t > 1.0 / (2.0 * math.pi) else []),
+        exact_shocks=lambda t: [0.5] if t > 1.0 / (2.0 * math.pi) else [],
+        description="Burgers, u0 = sin(2 pi x) on the periodic [0, 1), t = 0.3 > t_b = 1/(2 pi); exact "
+                    "stationary shock at x = 0.5."),
 }
 
 
@@ -162,11 +171,14 @@ SHOCK_TUBES = {"tube1": (2.0, 0.0, 1.0, 0.0), "tube2": (1.0, 0.0, 1.0, -1.0), "t
 
 
 def run_shock_tube(name: str, method: str, size: int, *, t_end: float = 0.25, samples: int = 20_000,
-                   record: int = 0, states: tuple[float, float, float, float] | None = None) -> CaseResult:
+                   record: int = 0, states: tuple[float, float, float, float] | None = None,
+                   ramp: bool = False) -> CaseResult:
     """Seed "Shock Tube Problem (1)-(3)": ``(h_L, v_L | h_R, v_R)`` at ``x = 0.5`` on ``[0, 1]``,
     free (transmissive) ends, isothermal system without friction, compared at ``t_end`` (before
     any wave reaches an end). CPM: ``size`` uniform particles per family, ``add_spacing = 1/(size-1)``,
-    Heun steps at CFL 0.5 on ``add_spacing``; the initial jump is split with the Riemann middle state.
+    Heun steps at CFL 0.5 on ``add_spacing``; the initial jump is split with the Riemann middle state,
+    or, with ``ramp=True``, replaced by a linear ramp over ``x = 0.5 +- 1/(size-1)`` so that CPM has to
+    form the shocks itself where particles cross (the ramp data are O(h) from the Riemann data).
     ``states = (h_L, v_L, h_R, v_R)`` replaces the named tube's states."""
     if states is None:
         hl, vl, hr, vr = SHOCK_TUBES[check_choice("tube", name, tuple(SHOCK_TUBES))]
@@ -178,17 +190,18 @@ def run_shock_tube(name: str, method: str, size: int, *, t_end: float = 0.25, sa
     system = IsothermalSystem()
     exact = isothermal_riemann(hl, vl, hr, vr, 0.5)
     exact_shocks = [0.5 + s * t_end for s in exact.shock_speeds if s is not None]
+    width = 1.0 / (size - 1) if ramp and method == "cpm" else 0.0
 
-    def h0(x: np.ndarray) -> np.ndarray:
-        return np.where(x < 0.5, hl, hr)
+    def profile(left: float, right: float) -> Callable[[np.ndarray], np.ndarray]:
+        if width == 0.0:
+            return lambda x: np.where(x < 0.5, left, right)
+        return lambda x: left + (right - left) * np.clip((x - 0.5 + width) / (2.0 * width), 0.0, 1.0)
 
-    def v0(x: np.ndarray) -> np.ndarray:
-        return np.where(x < 0.5, vl, vr)
-
+    h0, v0 = profile(hl, hr), profile(vl, vr)
     start = time.perf_counter()
     if method == "cpm":
-        solver = SystemCPM.from_profile(system, h0, v0, x_left=0.0, x_right=1.0, count=size, jumps=(0.5,),
-                                        add_spacing=1.0 / (size - 1))
+        solver = SystemCPM.from_profile(system, h0, v0, x_left=0.0, x_right=1.0, count=size,
+                                        jumps=() if ramp else (0.5,), add_spacing=1.0 / (size - 1))
         mass0, momentum0 = solver.integrals()
         trajectory = SystemTrajectory() if record else None
         solver.run(np.linspace(0.0, t_end, record + 1)[1:] if record else [t_end], trajectory)
@@ -242,3 +255,18 @@ def sweep(runner: Callable[[str, int], CaseResult], sizes: dict[str, list[int]],
                      "shock position error": shock_error, "CPU s": r.cpu_seconds})
         finest[method] = r
     return pd.DataFrame(rows), finest
+
+
+def ramp_table(tube: str, sizes) -> pd.DataFrame:
+    """CPM on shock tube ``tube`` started from the ramp data (``ramp=True``) for each size: L1,
+    shock-position error, shocks formed, mass balance and CPU time."""
+    rows = []
+    for n in sizes:
+        r = run_shock_tube(tube, "cpm", n, ramp=True)
+        errors = [abs(a - b) for a, b in zip(sorted(r.shock_positions), sorted(r.exact_shock_positions),
+                                             strict=False)]
+        rows.append({"N (initial)": n, "size (final)": r.size, "L1": r.l1,
+                     "shock position error": max(errors, default=float("nan")),
+                     "shocks": len(r.shock_positions), "mass balance": r.extra["mass_balance"],
+                     "CPU s": r.cpu_seconds})
+    return pd.DataFrame(rows)

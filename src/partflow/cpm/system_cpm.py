@@ -14,8 +14,12 @@ absorbs the family-``k`` particles that reach it and resets the invariant of any
 that crosses it to the value on its new side. At a boundary the outgoing invariant is
 interpolated at the wall (seed "Boundary Condition") and the incoming one follows from the
 condition; a particle is emitted at the wall when the gap to the wall exceeds ``add_spacing``,
-and a coincident pair (old and new value) when the incoming value jumps by more than
-``merge_jump`` within a step.
+and a coincident pair (old and new value) when an outgoing jump (coincident pair or shock) has
+left through the wall during the step, placed where its characteristic has travelled since, or
+when the step ends on a breakpoint of the boundary law (a sudden valve closure).
+
+The interior algorithm (chains, Heun steps, shock particles) works for any number of families;
+the wall treatment assumes the two water-hammer families of :class:`WaterHammerSystem`.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from partflow.cpm.boundaries import Boundary, FreeBoundary, HeadBoundary, Veloci
 from partflow.cpm.impl.interpolation import interpolate_nodes
 from partflow.cpm.system_shocks import ShockParticle, ShockParticleMixin
 from partflow.cpm.system_walls import WallMixin
-from partflow.cpm.systems import CharacteristicSystem, satisfies_lax, solve_shock
+from partflow.cpm.systems import CharacteristicSystem, WaterHammerSystem, satisfies_lax, solve_shock
 from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
 from partflow.validation import check_finite_array, check_integer, check_real
 
@@ -45,6 +49,8 @@ class SystemTrajectory:
 
 @dataclass
 class SystemCPMStats:
+    """Event counters accumulated over a run."""
+
     steps: int = 0
     particle_updates: int = 0
     additions: int = 0
@@ -66,6 +72,8 @@ class SystemCPM(ShockParticleMixin, WallMixin):
                  shocks: list[ShockParticle], *, x_left: float, x_right: float, add_spacing: float,
                  merge_spacing: float | None = None, merge_jump: float = 0.0, cfl: float = 0.5,
                  left: Boundary | None = None, right: Boundary | None = None) -> None:
+        if not isinstance(system, CharacteristicSystem):
+            raise InvalidArgumentError(f"system must be a CharacteristicSystem, got {system!r}")
         self.system = system
         self.x_left = check_real("x_left", x_left)
         self.x_right = check_real("x_right", x_right)
@@ -81,6 +89,8 @@ class SystemCPM(ShockParticleMixin, WallMixin):
         for name, bc in (("left", self.left), ("right", self.right)):
             if not isinstance(bc, FreeBoundary | HeadBoundary | VelocityBoundary):
                 raise InvalidArgumentError(f"{name} must be a boundary condition, got {bc!r}")
+            if not isinstance(bc, FreeBoundary) and not isinstance(system, WaterHammerSystem):
+                raise InvalidArgumentError(f"{name} = {bc!r} needs a WaterHammerSystem (w+- = (h +- v)/2)")
         m = system.families
         if len(positions) != m or len(values) != m:
             raise InvalidArgumentError(f"positions and values need one array per family ({m})")
@@ -289,10 +299,17 @@ class SystemCPM(ShockParticleMixin, WallMixin):
                 self.stats.merges += first.size
 
     def _time_step(self, t_end: float) -> float:
+        """``CFL add_spacing / max|lambda|``, cut at the first meeting of two neighbours of one family
+        (not below a twentieth of that), at ``t_end`` and at the boundary laws' breakpoints."""
         chains = self._chains(self.x, self.w, self._shock_x())
-        lam = [np.max(np.abs(self.system.speeds(self._invariants_at(k, self.x[k], self.w[k], chains))[k]),
-                      initial=0.0) for k in range(self.system.families)]
-        dt = self.cfl * self.add_spacing / max(max(lam), 1e-12)
+        speeds = [self.system.speeds(self._invariants_at(k, self.x[k], self.w[k], chains))[k]
+                  for k in range(self.system.families)]
+        dt = self.cfl * self.add_spacing / max(max(np.max(np.abs(lam), initial=0.0) for lam in speeds), 1e-12)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            meeting = [np.diff(x) / (lam[:-1] - lam[1:]) for x, lam in zip(self.x, speeds, strict=True)
+                       if x.size > 1 and np.any(lam[:-1] > lam[1:])]
+            first = min((float(np.min(m[m > 0], initial=np.inf)) for m in meeting), default=np.inf)
+        dt = min(dt, max(first, 0.05 * dt))
         dt = min(dt, t_end - self.time)
         for bc in (self.left, self.right):
             for b in bc.breakpoints:

@@ -4,9 +4,10 @@ The references of the seed's "Valve Action (3)" slide (UD, Van Leer, Present) fo
 ``U_t + F(U)_x = S`` on ``N`` uniform cells:
 ``U_i^{n+1} = U_i^n - dt/dx (F_{i+1/2} - F_{i-1/2}) + dt S(U_i^n)``.
 *UD*: ``F_{i+1/2} = F^up(U_i, U_{i+1})`` (Godunov flux for scalar laws, Roe flux for systems),
-forward Euler. *Van Leer*: the primitive variables are reconstructed linearly in each cell with
-the Van Leer limited slope ``s_i = (a b + |a b|)/(a + b)`` (``a, b`` the one-sided differences,
-``s = 0`` where they differ in sign), the same upwind flux is applied to the face values, and
+forward Euler. *Van Leer*: the characteristic variables (``u`` itself for scalar laws, the Riemann
+invariants for systems) are reconstructed linearly in each cell with the Van Leer limited slope
+``s_i = (a b + |a b|)/(a + b)`` (``a, b`` the one-sided differences, ``s = 0`` where they differ
+in sign), the same upwind flux is applied to the face values, and
 time advances with the two-stage SSP Runge-Kutta (Heun) method. ``dt = CFL dx / max |lambda|``.
 Boundaries use two ghost cells: periodic, transmissive, or a rule giving the wall state from the
 interior state extrapolated to the wall and the time.
@@ -44,6 +45,12 @@ class ScalarFVLaw:
     def max_speed(self, u: np.ndarray) -> float:
         return float(np.max(np.abs(self.law.characteristic_speed(u[0]))))
 
+    def to_characteristic(self, w: np.ndarray) -> np.ndarray:
+        return w
+
+    def from_characteristic(self, c: np.ndarray) -> np.ndarray:
+        return c
+
     def numerical_flux(self, ul: np.ndarray, ur: np.ndarray) -> np.ndarray:
         """Linear: upwind ``a u_L`` or ``a u_R``; Burgers: ``max(f(max(u_L, 0)), f(min(u_R, 0)))``."""
         if self.law.name == "linear":
@@ -71,6 +78,13 @@ class SystemFVLaw:
     def max_speed(self, u: np.ndarray) -> float:
         h, v = self.system.primitive_from_conservative(u)
         return float(np.max(np.abs(self.system.speeds(self.system.invariants(h, v)))))
+
+    def to_characteristic(self, w: np.ndarray) -> np.ndarray:
+        """Riemann invariants of the primitive states: the variables Van Leer limits."""
+        return self.system.invariants(w[0], w[1])
+
+    def from_characteristic(self, c: np.ndarray) -> np.ndarray:
+        return np.array(self.system.primitive(c))
 
     def numerical_flux(self, ul: np.ndarray, ur: np.ndarray) -> np.ndarray:
         return self.system.upwind_flux(ul, ur)
@@ -108,16 +122,17 @@ def solve_fv(law: FVLaw, initial: Callable[[np.ndarray], np.ndarray], *, x_left:
     """Solve from the primitive ``initial(x)`` (shape ``(m, N)``) to ``t_end``.
 
     ``left(w_wall, t)``/``right(w_wall, t)`` return the primitive state at the wall (shape ``(m,)``)
-    given the interior state extrapolated to the wall (nearest cell for UD, linear through the two
-    nearest cells for Van Leer); UD uses it in both ghost cells, Van Leer mirrors the interior
-    through it (second order); ``None`` copies the nearest cell (transmissive).
+    given the interior state extrapolated to the wall (nearest cell for UD; for Van Leer the wall
+    cell plus half its Van Leer limited slope from the three nearest cells); UD uses it in both
+    ghost cells, Van Leer mirrors the interior through it (second order); ``None`` copies the
+    nearest cell (transmissive). At least 3 cells are needed.
     ``probe_cell`` stores ``(t, primitive state of that cell)`` after every step in ``history``.
     """
     xl = check_real("x_left", x_left)
     xr = check_real("x_right", x_right)
     if xl >= xr:
         raise InvalidArgumentError(f"x_left = {x_left} must be below x_right = {x_right}")
-    n = check_integer("cells", cells, minimum=2)
+    n = check_integer("cells", cells, minimum=3)
     t_end = check_real("t_end", t_end, low=0.0)
     scheme = check_choice("scheme", scheme, ("upwind", "vanleer"))
     cfl = check_real("cfl", cfl, low=0.0, high=1.0, low_open=True)
@@ -131,11 +146,13 @@ def solve_fv(law: FVLaw, initial: Callable[[np.ndarray], np.ndarray], *, x_left:
         if periodic:
             return np.concatenate([w[:, -2:], w, w[:, :2]], axis=1)
         ends = []
-        for rule, inner in ((left, w[:, :2]), (right, w[:, -1:-3:-1])):
+        for rule, inner in ((left, w[:, :3]), (right, w[:, -1:-4:-1])):
             if rule is None:
                 ends.append((inner[:, 0], inner[:, 0]))
                 continue
-            estimate = inner[:, 0] if scheme == "upwind" else 1.5 * inner[:, 0] - 0.5 * inner[:, 1]
+            estimate = inner[:, 0]
+            if scheme == "vanleer":  # limited one-sided slope of the wall cell, pointing at the wall
+                estimate = inner[:, 0] + 0.5 * _van_leer_slope(inner[:, ::-1])[:, 0]
             wall = np.asarray(rule(estimate, t), dtype=float)
             if scheme == "upwind":
                 ends.append((wall, wall))
@@ -149,9 +166,10 @@ def solve_fv(law: FVLaw, initial: Callable[[np.ndarray], np.ndarray], *, x_left:
         if scheme == "upwind":
             wl, wr = w[:, 1:-2], w[:, 2:-1]
         else:
-            slope = _van_leer_slope(w)
-            wl = w[:, 1:-2] + 0.5 * slope[:, :-1]
-            wr = w[:, 2:-1] - 0.5 * slope[:, 1:]
+            c = law.to_characteristic(w)
+            slope = _van_leer_slope(c)
+            wl = law.from_characteristic(c[:, 1:-2] + 0.5 * slope[:, :-1])
+            wr = law.from_characteristic(c[:, 2:-1] - 0.5 * slope[:, 1:])
         flux = law.numerical_flux(law.conservative(wl), law.conservative(wr))
         return -(flux[:, 1:] - flux[:, :-1]) / dx + law.source(u)
 

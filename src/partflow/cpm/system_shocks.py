@@ -1,0 +1,165 @@
+"""Shock particles of the system CPM (seed slides "Shock Particle (1)" and "Removal of a particle").
+
+A ``k``-shock takes its incoming invariants from the nearest nodes on each side (particles or a
+neighbouring shock's facing state), solves the Rankine-Hugoniot relation for the outgoing ones
+and its speed (:func:`partflow.cpm.systems.solve_shock`), absorbs the family-``k`` particles that
+reach it, and resets the invariant of other particles that cross it. Mixed into
+:class:`partflow.cpm.system_cpm.SystemCPM`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from partflow.cpm.impl.interpolation import interpolate_nodes
+from partflow.cpm.systems import satisfies_lax, solve_shock
+
+
+@dataclass
+class ShockParticle:
+    """A ``family``-shock at ``x`` between invariant vectors ``w_left`` and ``w_right``."""
+
+    family: int
+    x: float
+    w_left: np.ndarray
+    w_right: np.ndarray
+    sigma: float
+
+
+
+class ShockParticleMixin:
+    """Shock-particle methods of :class:`~partflow.cpm.system_cpm.SystemCPM`."""
+
+    def _one_sided(self, j: int, x: np.ndarray, w: np.ndarray, index: int, positions: np.ndarray,
+                   left: bool) -> float | None:
+        """Value of ``w_j`` next to shock ``index`` on one side: the nearer of the closest family-``j``
+        particle and the closest other shock (its facing state) on that side."""
+        position = positions[index]
+        if left:
+            i = np.searchsorted(x, position, side="left") - 1
+            particle = (x[i], w[i]) if i >= 0 else None
+            shock = (positions[index - 1], self.shocks[index - 1].w_right[j]) if index > 0 else None
+            pick = max if particle and shock else None
+        else:
+            i = np.searchsorted(x, position, side="right")
+            particle = (x[i], w[i]) if i < x.size else None
+            shock = ((positions[index + 1], self.shocks[index + 1].w_left[j])
+                     if index + 1 < len(self.shocks) else None)
+            pick = min if particle and shock else None
+        if pick is not None:
+            nearer = pick(particle[0], shock[0])
+            return float(shock[1] if nearer == shock[0] else particle[1])
+        found = particle or shock
+        return None if found is None else float(found[1])
+
+    def _update_shock(self, index: int, x: list[np.ndarray], w: list[np.ndarray], positions: np.ndarray) -> None:
+        """Incoming invariants from the nearest nodes, outgoing ones and speed from RH."""
+        shock = self.shocks[index]
+        wl = shock.w_left.copy()
+        wr = shock.w_right.copy()
+        for j in range(self.system.families):
+            if j >= shock.family:
+                value = self._one_sided(j, x[j], w[j], index, positions, left=True)
+                wl[j] = wl[j] if value is None else value
+            if j <= shock.family:
+                value = self._one_sided(j, x[j], w[j], index, positions, left=False)
+                wr[j] = wr[j] if value is None else value
+        shock.w_left, shock.w_right, shock.sigma = solve_shock(self.system, shock.family, wl, wr, shock.sigma)
+
+    def _interact(self, old_x: list[np.ndarray], old_shock_x: np.ndarray, x: list[np.ndarray],
+                  w: list[np.ndarray], count: bool) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """Shocks moved from ``old_shock_x`` to their present positions and particles from ``old_x``
+        to ``x``: absorb each shock's own family that reached it, update the shock states, and
+        reset the invariant of any other particle that crossed it to the value on its new side
+        (repeated until the reset values stop changing, so that a reset particle can feed a
+        neighbouring shock)."""
+        x, w, old_x = list(x), [v.copy() for v in w], list(old_x)
+
+        def sides(j: int, shock: ShockParticle, before: float) -> tuple[np.ndarray, np.ndarray]:
+            side_old = np.sign(old_x[j] - before)
+            side_old[side_old == 0] = np.sign(j - shock.family)
+            side_new = np.sign(x[j] - shock.x)
+            side_new[side_new == 0] = side_old[side_new == 0]
+            return side_old, side_new
+
+        for shock, before in zip(self.shocks, old_shock_x, strict=True):
+            k = shock.family
+            side_old, side_new = sides(k, shock, before)
+            keep = side_new == side_old
+            if count:
+                self.stats.absorbed += int((~keep).sum())
+            x[k], w[k], old_x[k] = x[k][keep], w[k][keep], old_x[k][keep]
+        positions = self._shock_x()
+        for sweep in range(8):  # fixed point: reset particles can feed a neighbouring shock
+            for index in range(len(self.shocks)):
+                self._update_shock(index, x, w, positions)
+            change = 0.0
+            for shock, before in zip(self.shocks, old_shock_x, strict=True):
+                for j in range(self.system.families):
+                    if j == shock.family:
+                        continue
+                    side_old, side_new = sides(j, shock, before)
+                    crossed = side_new != side_old
+                    value = np.where(side_new[crossed] > 0, shock.w_right[j], shock.w_left[j])
+                    change = max(change, float(np.max(np.abs(w[j][crossed] - value), initial=0.0)))
+                    w[j][crossed] = value
+                    if count and sweep == 0:
+                        self.stats.crossings += int(crossed.sum())
+            if change <= 1e-14:
+                break
+        return x, w
+
+    def _form_shocks(self) -> None:
+        """Crossed (or coincident and converging) neighbours of one family become a shock."""
+        m = self.system.families
+        chains = self._chains(self.x, self.w, self._shock_x())
+        for k in range(m):
+            x = self.x[k]
+            if x.size < 2:
+                continue
+            lam = self.system.speeds(self._invariants_at(k, x, self.w[k], chains))[k]
+            gap = np.diff(x)
+            tol = 1e-12 * (1.0 + np.abs(x[1:]))
+            hits = np.flatnonzero((gap < -tol) | ((gap <= tol) & (lam[:-1] > lam[1:])))
+            taken = np.zeros(x.size, dtype=bool)
+            new: list[ShockParticle] = []
+            for i in hits:
+                if taken[i] or taken[i + 1]:
+                    continue
+                position = 0.5 * (x[i] + x[i + 1])
+                others = [j for j in range(m) if j != k]
+                wl = np.empty(m)
+                wr = np.empty(m)
+                wl[k], wr[k] = self.w[k][i], self.w[k][i + 1]
+                for j in others:
+                    cx, cl, cr = chains[j]
+                    wl[j] = interpolate_nodes(cx, cl, cr, cx.size, np.array([position]), -1)[0]
+                    wr[j] = interpolate_nodes(cx, cl, cr, cx.size, np.array([position]), 1)[0]
+                shock = ShockParticle(k, position, wl, wr, 0.5 * float(lam[i] + lam[i + 1]))
+                shock.w_left, shock.w_right, shock.sigma = solve_shock(self.system, k, wl, wr, shock.sigma)
+                if satisfies_lax(self.system, k, shock.w_left, shock.w_right, shock.sigma):
+                    taken[i] = taken[i + 1] = True
+                    new.append(shock)
+            if new:
+                self.x[k], self.w[k] = x[~taken], self.w[k][~taken]
+                self.shocks.extend(new)
+                self.stats.shocks_created += len(new)
+        self.shocks.sort(key=lambda s: (s.x, s.family))
+        for k in range(m):
+            order = np.argsort(self.x[k], kind="stable")
+            self.x[k], self.w[k] = self.x[k][order], self.w[k][order]
+
+    def _dissolve_weak_shocks(self) -> None:
+        """A shock that fails Lax's condition is replaced by a coincident pair of its family."""
+        for shock in list(self.shocks):
+            if satisfies_lax(self.system, shock.family, shock.w_left, shock.w_right, shock.sigma):
+                continue
+            k = shock.family
+            self.shocks.remove(shock)
+            at = np.searchsorted(self.x[k], shock.x)
+            self.x[k] = np.insert(self.x[k], at, [shock.x, shock.x])
+            self.w[k] = np.insert(self.w[k], at, [shock.w_left[k], shock.w_right[k]])
+
+    # ------------------------------------------------------------------ time stepping

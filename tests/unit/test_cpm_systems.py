@@ -1,0 +1,102 @@
+"""System CPM: shock tubes and valve closure against exact solutions; shock particles; bad input."""
+
+import numpy as np
+import pytest
+
+from partflow.cpm.boundaries import FreeBoundary, constant_head, periodic_head, valve_closure
+from partflow.cpm.cases import run_shock_tube
+from partflow.cpm.system_cpm import SystemCPM
+from partflow.cpm.systems import (
+    IsothermalSystem,
+    LinearAcousticSystem,
+    rankine_hugoniot_residual,
+    satisfies_lax,
+    solve_shock,
+)
+from partflow.cpm.water_hammer_cases import head_rise_and_period, run_valve
+from partflow.errors import InvalidArgumentError
+
+SYSTEM = IsothermalSystem()
+
+
+@pytest.mark.parametrize("tube", ["tube1", "tube2", "tube3"])
+def test_shock_tubes_match_the_exact_riemann_solution(tube):
+    result = run_shock_tube(tube, "cpm", 11, samples=2000)
+    assert result.l1 < 1e-6
+    for xs, xe in zip(sorted(result.shock_positions), sorted(result.exact_shock_positions), strict=True):
+        assert abs(xs - xe) < 1e-6
+
+
+def test_shock_particles_satisfy_rankine_hugoniot_and_lax():
+    solver = SystemCPM.from_profile(SYSTEM, lambda x: np.where(x < 0.5, 1.0, 1.0),
+                                    lambda x: np.where(x < 0.5, 0.0, -1.0), x_left=0, x_right=1, count=11,
+                                    jumps=(0.5,), add_spacing=0.1)
+    solver.advance(0.2)
+    assert {s.family for s in solver.shocks} == {0, 1}
+    for s in solver.shocks:
+        residual = rankine_hugoniot_residual(SYSTEM, s.w_left[:, None], s.w_right[:, None], s.sigma)
+        assert np.max(np.abs(residual)) < 1e-13
+        assert satisfies_lax(SYSTEM, s.family, s.w_left, s.w_right, s.sigma)
+
+
+def test_solve_shock_recovers_a_known_two_shock():
+    # 2-shock from (h*, v*) to R = (0, 0): v* - vR = 2 sinh(h*/2), sigma = vR + exp(h*/2)
+    h_star = 0.4
+    v_star = 2 * np.sinh(0.2)
+    wl = SYSTEM.invariants(np.array([h_star]), np.array([v_star]))[:, 0]
+    wr = SYSTEM.invariants(np.array([0.0]), np.array([0.0]))[:, 0]
+    guess_left = wl.copy()
+    guess_left[0] += 0.05  # outgoing w- unknown: start away from the answer
+    left, right, sigma = solve_shock(SYSTEM, 1, guess_left, wr, 1.0)
+    assert np.allclose(left, wl, atol=1e-13)
+    assert sigma == pytest.approx(np.exp(0.2), abs=1e-13)
+
+
+def test_linear_sudden_closure_is_exact_with_sharp_fronts():
+    result = run_valve("cpm", 11, v0=1e-3, t_end=8.5, sample_interval=0.01)
+    assert result.extra["max_error"] < 1e-10
+    rise, period = head_rise_and_period(result.x, result.solution[0], 1e-3, 0.1)
+    assert rise == pytest.approx(1.0, abs=1e-10)
+    assert period == pytest.approx(4.0, abs=1e-9)
+
+
+def test_friction_relaxes_invariants_as_in_the_seed():
+    system = LinearAcousticSystem(friction=2.0)
+    w = np.array([[0.0], [1.0]])
+    assert system.relax(1, w[1], w, 0.5)[0] == pytest.approx(np.exp(-0.5))
+
+
+def test_mass_and_momentum_of_a_uniform_state():
+    solver = SystemCPM.from_profile(SYSTEM, lambda x: 0.5 + 0 * x, lambda x: 0.25 + 0 * x, x_left=0, x_right=2,
+                                    count=5, add_spacing=0.5)
+    mass, momentum = solver.integrals()
+    assert mass == pytest.approx(2 * np.exp(0.5), rel=1e-14)
+    assert momentum == pytest.approx(0.5 * np.exp(0.5), rel=1e-14)
+
+
+def test_bad_input_gives_clear_errors():
+    zero = lambda x: 0 * x  # noqa: E731
+    with pytest.raises(InvalidArgumentError, match="closure_time"):
+        valve_closure(1e-3, 0.1, -1.0)
+    with pytest.raises(InvalidArgumentError, match="t0"):
+        valve_closure(1e-3, -0.1)
+    with pytest.raises(InvalidArgumentError, match="x_left"):
+        SystemCPM.from_profile(SYSTEM, zero, zero, x_left=1, x_right=0, count=5, add_spacing=0.1)
+    with pytest.raises(InvalidArgumentError, match="count"):
+        SystemCPM.from_profile(SYSTEM, zero, zero, x_left=0, x_right=1, count=1, add_spacing=0.1)
+    with pytest.raises(InvalidArgumentError, match="finite"):
+        SystemCPM.from_profile(SYSTEM, lambda x: np.full_like(x, np.inf), zero, x_left=0, x_right=1, count=5,
+                               add_spacing=0.1)
+    with pytest.raises(InvalidArgumentError, match="at least 2"):
+        SystemCPM(SYSTEM, [np.array([0.0]), np.array([0.0, 1.0])], [np.zeros(1), np.zeros(2)], [], x_left=0,
+                  x_right=1, add_spacing=0.1)
+    with pytest.raises(InvalidArgumentError, match="boundary condition"):
+        SystemCPM.from_profile(SYSTEM, zero, zero, x_left=0, x_right=1, count=5, add_spacing=0.1, left="wall")
+    with pytest.raises(InvalidArgumentError, match="friction"):
+        IsothermalSystem(friction=-1.0)
+    with pytest.raises(InvalidArgumentError, match="v0"):
+        run_valve("cpm", 11, v0=0.0)
+    with pytest.raises(InvalidArgumentError, match="omega"):
+        periodic_head(0.0, 0.1, -1.0)
+    assert isinstance(SystemCPM.from_profile(SYSTEM, zero, zero, x_left=0, x_right=1, count=3,
+                                             add_spacing=0.5, left=constant_head(0.0)).right, FreeBoundary)

@@ -1,0 +1,88 @@
+"""Exact Burgers, isothermal Riemann and linear water-hammer solutions."""
+
+import math
+
+import numpy as np
+import pytest
+
+from partflow.cpm.systems import IsothermalSystem, rankine_hugoniot_residual
+from partflow.errors import InvalidArgumentError
+from partflow.exact import (
+    burgers_linear_profile,
+    burgers_riemann,
+    burgers_sine,
+    burgers_sine_shock_time,
+    isothermal_riemann,
+    linear_water_hammer,
+)
+
+
+def test_burgers_riemann_shock_and_fan():
+    x = np.array([-0.2, 0.1, 0.3])
+    assert list(burgers_riemann(x, 0.4, u_left=1.0, u_right=0.0)) == [1.0, 1.0, 0.0]  # shock at 0.2
+    assert np.allclose(burgers_riemann(x, 0.5, u_left=0.0, u_right=1.0), [0.0, 0.2, 0.6])
+
+
+def test_burgers_linear_profile_and_focus():
+    assert burgers_linear_profile(np.array([0.5]), 0.5)[0] == pytest.approx(-1.0)
+    with pytest.raises(InvalidArgumentError, match="focus"):
+        burgers_linear_profile(np.array([0.5]), 1.0)
+
+
+def test_burgers_sine_satisfies_characteristics_and_symmetry():
+    t = 0.1  # before breaking
+    x = np.linspace(0.01, 0.99, 37)
+    u = burgers_sine(x, t)
+    assert np.allclose(np.sin(2 * math.pi * (x - u * t)), u, atol=1e-13)
+    t = 0.4  # after breaking: odd symmetry about x = 1/2 and a jump there
+    u = burgers_sine(np.array([0.5 - 1e-9, 0.5 + 1e-9, 0.2, 0.8]), t)
+    assert u[0] > 0.5 and u[1] == pytest.approx(-u[0]) and u[3] == pytest.approx(-u[2])
+    assert burgers_sine_shock_time() == pytest.approx(1 / (2 * math.pi))
+
+
+@pytest.mark.parametrize("states,kinds", [((2, 0, 1, 0), ("rarefaction", "shock")),
+                                          ((1, 0, 1, -1), ("shock", "shock")),
+                                          ((1, -1, 1, 0), ("rarefaction", "rarefaction"))])
+def test_isothermal_riemann_wave_kinds_and_rankine_hugoniot(states, kinds):
+    sol = isothermal_riemann(*states)
+    assert sol.wave_kinds == kinds
+    system = IsothermalSystem()
+    star = system.invariants(np.array([sol.h_star]), np.array([sol.v_star]))
+    left = system.invariants(np.array([states[0]]), np.array([states[1]]))
+    right = system.invariants(np.array([states[2]]), np.array([states[3]]))
+    s1, s2 = sol.shock_speeds
+    if s1 is not None:
+        assert np.max(np.abs(rankine_hugoniot_residual(system, left, star, s1))) < 1e-13
+    else:  # w+ constant across a 1-rarefaction
+        assert star[1, 0] == pytest.approx(left[1, 0], abs=1e-13)
+    if s2 is not None:
+        assert np.max(np.abs(rankine_hugoniot_residual(system, star, right, s2))) < 1e-13
+    else:
+        assert star[0, 0] == pytest.approx(right[0, 0], abs=1e-13)
+
+
+def test_isothermal_fan_is_continuous():
+    sol = isothermal_riemann(2.0, 0.0, 1.0, 0.0)
+    x = np.linspace(-0.99, 0.99, 2001)
+    h, _ = sol.sample(x, 1.0)
+    inside = x < 1.0  # left of the 2-shock
+    assert np.max(np.abs(np.diff(h[inside]))) < 1e-2
+
+
+def test_isothermal_rejects_non_finite_states():
+    with pytest.raises(InvalidArgumentError, match="h_left"):
+        isothermal_riemann(np.nan, 0, 1, 0)
+
+
+def test_water_hammer_square_wave():
+    v0 = 1e-3
+
+    def closed(tb):
+        return np.where(tb < 0.1, v0, 0.0)
+
+    for t, expected in ((1.0, v0), (3.0, -v0), (5.0, v0)):
+        h, v = linear_water_hammer(np.array([1.0]), t, h_reservoir=0.0, v_initial=v0, valve_velocity=closed)
+        assert h[0] == pytest.approx(expected, abs=1e-18)
+        assert v[0] == pytest.approx(0.0, abs=1e-18)
+    h, v = linear_water_hammer(np.array([0.0]), 1.5, h_reservoir=0.0, v_initial=v0, valve_velocity=closed)
+    assert h[0] == 0.0 and v[0] == pytest.approx(-v0)
