@@ -10,8 +10,8 @@ PYTHON = "3.11"
 
 
 def _environment() -> dict[str, str]:
-    return {"NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS", str(os.cpu_count() or 1)),
-            "MPLBACKEND": "Agg"}
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return {"NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS", str(cores)), "MPLBACKEND": "Agg"}
 
 
 @nox.session(python=PYTHON)
@@ -32,6 +32,7 @@ def verify(session: nox.Session) -> None:
 def benchmarks(session: nox.Session) -> None:
     """pytest-benchmark suite; writes reports/benchmarks.md."""
     session.install("-e", ".[test]")
+    os.makedirs("reports", exist_ok=True)
     session.run("pytest", "benchmarks", "-q", "--benchmark-json=reports/benchmarks.json",
                 "--benchmark-columns=median,min,max,rounds", *session.posargs, env=_environment())
     session.run("python", "benchmarks/report.py", "reports/benchmarks.json", "reports/benchmarks.md")

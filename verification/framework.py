@@ -114,7 +114,8 @@ def register(name: str, report: str) -> Callable[[StudyFunction], StudyFunction]
 def read_reference(filename: str) -> tuple[pd.DataFrame, list[str]]:
     """Read ``reference_data/<filename>``; return the table and its ``#`` comment header lines."""
     path = REFERENCE_DIR / filename
-    header = [line.rstrip("\n") for line in path.open(encoding="utf-8") if line.startswith("#")]
+    with path.open(encoding="utf-8") as handle:
+        header = [line.rstrip("\n") for line in handle if line.startswith("#")]
     return pd.read_csv(path, comment="#"), header
 
 

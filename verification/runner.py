@@ -170,7 +170,14 @@ def run(names: list[str] | None, full: bool, out: Path) -> int:
         try:
             result = function(ctx)
         except Exception:  # noqa: BLE001 - a crashing study is a failed check, reported with its traceback
-            results.append((name, [], traceback.format_exc()))
+            error = traceback.format_exc()
+            results.append((name, [], error))
+            report, _ = STUDIES[name]
+            crashed = StudyResult(name=name, report=report, title=f"{name} (FAILED: the study raised an exception)",
+                                  markdown=f"```\n{error}\n```",
+                                  checks=[Check(name, "study ran to completion", 0.0, 1.0, 1.0,
+                                                "a study that raises has no valid results")])
+            _write_section(out, crashed, time.perf_counter() - start, full)
             continue
         _write_section(out, result, time.perf_counter() - start, full)
         results.append((name, result.checks, None))

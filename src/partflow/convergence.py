@@ -30,6 +30,7 @@ def observed_order(sizes: np.ndarray, errors: np.ndarray, *, finest: int | None 
         raise InvalidArgumentError(f"sizes has {h.size} level(s); at least 2 are needed for an order")
     if np.any(h <= 0) or np.any(e <= 0):
         raise InvalidArgumentError("sizes and errors must be positive to fit an order on log-log axes")
+    _check_distinct(h)
     order = np.argsort(h)
     count = h.size if finest is None else check_integer("finest", finest, minimum=2, maximum=h.size)
     pick = order[:count]
@@ -37,12 +38,21 @@ def observed_order(sizes: np.ndarray, errors: np.ndarray, *, finest: int | None 
     return float(slope)
 
 
+def _check_distinct(h: np.ndarray) -> None:
+    if np.unique(h).size != h.size:
+        raise InvalidArgumentError(f"sizes = {h.tolist()} must be distinct (repeated sizes give no order)")
+
+
 def pairwise_orders(sizes: np.ndarray, errors: np.ndarray) -> np.ndarray:
-    """Orders between consecutive levels, ``log(e_k/e_{k+1}) / log(h_k/h_{k+1})`` (NaN-free)."""
+    """Orders between consecutive levels, ``log(e_k/e_{k+1}) / log(h_k/h_{k+1})``.
+
+    Sizes must be positive and distinct and errors positive, so every entry is finite.
+    """
     h = check_finite_array("sizes", sizes, ndim=1)
     e = check_finite_array("errors", errors, ndim=1, shape=(h.size,))
     if np.any(h <= 0) or np.any(e <= 0):
         raise InvalidArgumentError("sizes and errors must be positive to compute pairwise orders")
+    _check_distinct(h)
     return np.log(e[:-1] / e[1:]) / np.log(h[:-1] / h[1:])
 
 
@@ -50,7 +60,9 @@ def pairwise_orders(sizes: np.ndarray, errors: np.ndarray) -> np.ndarray:
 class GridConvergence:
     """Result of the three-grid procedure of Celik et al. (2008).
 
-    Index 1 is the finest grid. ``gci_fine`` and ``gci_coarse`` are fractions (0.0217 = 2.17 %).
+    Index 1 is the finest grid. ``gci_fine`` is GCI_21 of Celik et al. (eq. 5) and
+    ``gci_coarse`` the same index for the coarser pair, GCI_32 = Fs e_a32 / (r32^p - 1); both
+    are fractions (0.0217 = 2.17 %).
     """
 
     order: float
@@ -85,6 +97,10 @@ def grid_convergence_index(h: tuple[float, float, float], phi: tuple[float, floa
     hh = [float(v) for v in check_finite_array("h", h, shape=(3,))]
     pp = [float(v) for v in check_finite_array("phi", phi, shape=(3,))]
     check_real("safety_factor", safety_factor, low=1.0)
+    check_real("tolerance", tolerance, low=0.0, low_open=True)
+    check_integer("max_iterations", max_iterations, minimum=1)
+    if pp[0] == 0.0 or pp[1] == 0.0:
+        raise InvalidArgumentError(f"phi = {tuple(pp)}: phi1 and phi2 must be non-zero for relative errors")
     if not (0 < hh[0] < hh[1] < hh[2]):
         raise InvalidArgumentError(f"h = {tuple(hh)} must satisfy 0 < h1 < h2 < h3 (index 1 is the finest grid)")
     r21, r32 = hh[1] / hh[0], hh[2] / hh[1]
@@ -93,7 +109,11 @@ def grid_convergence_index(h: tuple[float, float, float], phi: tuple[float, floa
         raise InvalidArgumentError(f"phi = {tuple(pp)} has equal consecutive values; the order is undefined")
     ratio = eps32 / eps21
     s = math.copysign(1.0, ratio)
-    p = abs(math.log(abs(ratio))) / math.log(r21)
+    if abs(ratio) == 1.0 and r21 == r32:
+        raise InvalidArgumentError(f"phi = {tuple(pp)} changes by equal steps on uniformly refined grids: "
+                                   "the apparent order is zero and no extrapolation exists")
+    # First guess from the leading term, kept away from p = 0 where q(p) is 0/0.
+    p = max(abs(math.log(abs(ratio))) / math.log(r21), 0.5)
     for _ in range(max_iterations):
         q = math.log((r21**p - s) / (r32**p - s))
         p_new = abs(math.log(abs(ratio)) + q) / math.log(r21)

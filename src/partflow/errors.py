@@ -2,7 +2,7 @@
 
 Every public entry point validates its arguments and raises one of these, with a message that
 names the argument, the value it got and the allowed range. All are ``ValueError`` subclasses
-(or ``ArithmeticError`` for a run that blows up), so callers can catch them generically.
+of :class:`PartflowError`, so callers can catch them generically.
 """
 
 from __future__ import annotations

@@ -38,6 +38,8 @@ def check_real(name: str, value: object, *, low: float | None = None, high: floa
 
     ``low_open``/``high_open`` make the corresponding end of the interval exclusive.
     """
+    if isinstance(value, bool | str | bytes):
+        raise InvalidArgumentError(f"{name} must be a real number, got {_short(value)}")
     try:
         fvalue = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -57,7 +59,7 @@ def check_real(name: str, value: object, *, low: float | None = None, high: floa
 
 def check_choice(name: str, value: object, choices: Sequence[str]) -> str:
     """Return ``value`` if it is one of ``choices``."""
-    if value not in choices:
+    if not isinstance(value, str) or value not in choices:
         raise InvalidArgumentError(f"{name} = {_short(value)} is not one of {', '.join(map(repr, choices))}")
     return str(value)
 
@@ -69,6 +71,8 @@ def check_finite_array(name: str, value: object, *, ndim: int | None = None,
 
     ``shape`` entries that are ``None`` match any length.
     """
+    if isinstance(value, str | bytes) or np.iscomplexobj(value):
+        raise InvalidArgumentError(f"{name} must be an array of real numbers, got {_short(value)}")
     try:
         array = np.ascontiguousarray(value, dtype=dtype)
     except (TypeError, ValueError):

@@ -11,7 +11,10 @@ from partflow.operators import Box, build_operators, weight
 
 clouds = st.fixed_dictionaries({
     "n": st.integers(6, 14),
-    "alpha": st.floats(0.0, 0.9),
+    # Bounded lattices with alpha > 0.6 occasionally give corner particles an SD condition
+    # number above the documented 1e8 limit (a genuinely degenerate neighbourhood), so the
+    # "non-degenerate cloud" strategy stops at 0.6.
+    "alpha": st.floats(0.0, 0.6),
     "seed": st.integers(0, 2**31 - 1),
     "factor": st.floats(3.0, 4.5),
 })

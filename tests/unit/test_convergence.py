@@ -53,3 +53,15 @@ def test_bad_input():
         observed_order(np.array([0.1, 0.2]), np.array([1.0, 2.0]), finest=5)
     with pytest.raises(InvalidArgumentError, match="cell_count = 0"):
         representative_cell_size(0, 1.0, 2)
+    with pytest.raises(InvalidArgumentError, match="phi1 and phi2 must be non-zero"):
+        grid_convergence_index((0.1, 0.2, 0.4), (0.0, 0.1, 0.3))
+    with pytest.raises(InvalidArgumentError, match="equal steps"):
+        grid_convergence_index((0.1, 0.2, 0.4), (1.0, 2.0, 3.0))
+    with pytest.raises(InvalidArgumentError, match="max_iterations must be an integer"):
+        grid_convergence_index((0.1, 0.2, 0.4), (1.0, 1.5, 3.0), max_iterations="a")
+    with pytest.raises(InvalidArgumentError, match="tolerance = -1"):
+        grid_convergence_index((0.1, 0.2, 0.4), (1.0, 1.5, 3.0), tolerance=-1.0)
+    with pytest.raises(InvalidArgumentError, match="must be distinct"):
+        pairwise_orders(np.array([0.1, 0.1, 0.05]), np.array([1.0, 2.0, 3.0]))
+    with pytest.raises(InvalidArgumentError, match="must be distinct"):
+        observed_order(np.array([0.1, 0.1, 0.05]), np.array([1.0, 2.0, 3.0]))

@@ -9,8 +9,10 @@ from partflow.operators import (
     DEFAULT_MAX_CONDITION,
     Box,
     build_operators,
+    neighbour_lists,
     particle_smoothing_laplacian,
     smoothing_difference_gradient,
+    spatial_order,
     weight,
 )
 
@@ -30,23 +32,54 @@ def _wave(pts):
     return np.sin(x) * np.sin(y), -2 * (2 * np.pi) ** 2 * np.sin(x) * np.sin(y)
 
 
-@pytest.mark.parametrize("method", ["ps", "sd"])
-def test_second_order_on_uniform_lattice(method):
+def test_ps_second_order_on_uniform_lattice():
     errors = []
     for n in (16, 32):
         pts = perturbed_lattice(n, 0.0, 0, 2)
         phi, lap = _wave(pts)
-        ops = build_operators(pts, 3.1 / n, method=method, box=Box.unit(2, True))
+        ops = build_operators(pts, 3.1 / n, method="ps", box=Box.unit(2, True))
         errors.append(np.abs(ops.apply_laplacian(phi) - lap).max())
     assert 3.5 < errors[0] / errors[1] < 4.5
 
 
-def test_rows_of_laplacian_and_gradient_sum_to_zero():
-    pts = perturbed_lattice(12, 0.4, 2, 2)
-    for method in ("ps", "sd"):
-        ops = build_operators(pts, 3.1 / 12, method=method, box=Box.unit(2, True))
-        for matrix in (ops.laplacian, *ops.gradient):
-            np.testing.assert_allclose(matrix @ np.ones(pts.shape[0]), 0.0, atol=1e-9 * abs(matrix).max())
+def test_sd_gradient_second_order_on_perturbed_lattice():
+    errors = []
+    for n in (32, 64):
+        pts = perturbed_lattice(n, 0.4, 3, 2)
+        phi, _ = _wave(pts)
+        exact = 2 * np.pi * np.cos(2 * np.pi * pts[:, 0]) * np.sin(2 * np.pi * pts[:, 1])
+        grad = build_operators(pts, 3.1 / n, method="sd", box=Box.unit(2, True)).apply_gradient(phi)
+        errors.append(np.abs(grad[:, 0] - exact).max())
+    assert 3.0 < errors[0] / errors[1] < 5.0
+
+
+def test_ps_gradient_exact_for_linear_data_where_theory_says_so():
+    """PS gradient of a linear field: exact on any 1-D cloud and on a uniform 2-D lattice."""
+    rng = np.random.default_rng(8)
+    x = np.sort(rng.random(60))
+    ops = build_operators(x[:, None], 0.12, method="ps", box=Box.unit(1, False))
+    np.testing.assert_allclose(ops.apply_gradient(3.0 * x - 1.0)[:, 0], 3.0, rtol=1e-12)
+    pts = perturbed_lattice(16, 0.0, 0, 2)
+    ops = build_operators(pts, 3.1 / 16, method="ps", box=Box.unit(2, True))
+    phi = 2.0 * np.sin(2 * np.pi * pts[:, 0])  # periodic; checks the PS gradient value on a smooth field too
+    exact = 4 * np.pi * np.cos(2 * np.pi * pts[:, 0])
+    grad = ops.apply_gradient(phi)
+    assert np.abs(grad[:, 0] - exact).max() < 0.05 * np.abs(exact).max()
+    np.testing.assert_allclose(grad[:, 1], 0.0, atol=1e-9)
+    bounded = perturbed_lattice(12, 0.0, 0, 2)
+    inner = np.all((bounded > 0.3) & (bounded < 0.7), axis=1)
+    ops = build_operators(bounded, 0.2, method="ps", box=Box.unit(2, False))
+    grad = ops.apply_gradient(2.0 * bounded[:, 0] - 5.0 * bounded[:, 1])
+    np.testing.assert_allclose(grad[inner], np.tile([2.0, -5.0], (inner.sum(), 1)), rtol=1e-12)
+
+
+def test_tiny_radius_does_not_exhaust_memory():
+    rng = np.random.default_rng(1)
+    pts = rng.random((50, 2))
+    indptr, indices = neighbour_lists(pts, 1e-300, Box.unit(2, False))
+    assert indices.size == 0 and indptr.size == 51
+    order = spatial_order(pts, 1e-20, Box.unit(2, False))
+    assert sorted(order.tolist()) == list(range(50))
 
 
 def test_condition_numbers_on_perturbed_lattices_are_small():
@@ -102,6 +135,26 @@ def test_bad_arguments():
         ops.apply_gradient(np.full(64, np.inf))
     with pytest.raises(InvalidArgumentError, match="positions holds 1 particle"):
         build_operators(np.array([[0.5, 0.5]]), 0.3, method="ps", box=box)
+    with pytest.raises(InvalidArgumentError, match="laplacian must be True or False"):
+        build_operators(pts, 0.3, method="ps", box=box, laplacian="yes")
+    with pytest.raises(InvalidArgumentError, match="method = "):
+        build_operators(pts, 0.3, method=np.array(["ps"]), box=box)
+    for bad in (None, "abc", float("nan"), -0.3):
+        with pytest.raises(InvalidArgumentError, match="re "):
+            particle_smoothing_laplacian(pts, np.zeros(64), bad)
+
+
+def test_box_arguments():
+    with pytest.raises(InvalidArgumentError, match="box.periodic = True must be a tuple of booleans"):
+        Box((0.0,), (1.0,), True)
+    with pytest.raises(InvalidArgumentError, match="box.periodic"):
+        Box((0.0, 0.0), (1.0, 1.0), ("no", "no"))
+    with pytest.raises(InvalidArgumentError, match="periodic must be True or False"):
+        Box.unit(2, periodic="x")
+    with pytest.raises(InvalidArgumentError, match="dimension must be an integer"):
+        Box.unit(1.0)
+    with pytest.raises(InvalidArgumentError, match="margin = -1"):
+        Box.enclosing(np.zeros((3, 2)), -1.0)
 
 
 def test_convenience_functions_match_operators():

@@ -93,6 +93,14 @@ def spectral_stability_limit(n_cells: int, alpha: float, method: str, seed: int)
     return float(np.min(-2.0 * lam.real / np.abs(lam) ** 2))
 
 
+def _uniform_limit(re_factor: float, n_cells: int = 16) -> float:
+    """Forward-Euler C_D limit of the PS Laplacian on a uniform periodic lattice with re = re_factor dx."""
+    pts = perturbed_lattice(n_cells, 0.0, 0, 2)
+    lap = build_operators(pts, re_factor / n_cells, method="ps", box=Box.unit(2, True), gradient=False).laplacian
+    lam = np.linalg.eigvals(lap.toarray()).real / n_cells**2
+    return float(2.0 / -lam.min())
+
+
 def _geometric_mean(values: list[float]) -> float:
     return float(np.exp(np.mean(np.log(values))))
 
@@ -124,9 +132,10 @@ def conduction(ctx: StudyContext) -> StudyResult:
         Check("conduction", "spatial order of SD, alpha = 0.3", orders["SD spatial"], 1.5, 3.0,
               "the SD Laplacian is O(h) pointwise, but that error is random with zero mean and averages out of "
               "a smooth solution; the seed observes 1.5-2.6"),
-        Check("conduction", "spatial order of PS, alpha = 0.3", orders["PS spatial"], 0.5, np.inf,
-              "PS converges although its Laplacian diverges: the O(1/delta) term multiplies phi_x with random "
-              "sign and averages out (the seed's PS converges at 0.70-1.0)"),
+        Check("conduction", "spatial order of PS, alpha = 0.3", orders["PS spatial"], 0.5, 2.5,
+              "PS converges although its Laplacian diverges: the O(1/delta) term is a sum of antisymmetric pair "
+              "terms, a discrete divergence whose projection on smooth modes vanishes as h -> 0 (the seed's PS "
+              "converges at 0.70-1.0); no operator here exceeds the second order it has at alpha = 0"),
         Check("conduction", "PS/SD spatial error ratio at the finest n_C",
               float(a["PS spatial"].iloc[-1] / a["SD spatial"].iloc[-1]), 10.0, np.inf,
               "SD is consistent and PS is not; the seed's ratio at n_C = 64 is 9000"),
@@ -151,6 +160,7 @@ def conduction(ctx: StudyContext) -> StudyResult:
         limits.append({"n_C": n, "alpha": alpha, "PS C_D max": spectral_stability_limit(n, alpha, "ps", seeds[0]),
                        "SD C_D max": spectral_stability_limit(n, alpha, "sd", seeds[0])})
     lim = pd.DataFrame(limits)
+    wide_support = pd.Series({factor: _uniform_limit(factor) for factor in (2.1, 6.1)})
     for method in ("PS", "SD"):
         bound = float(lim.loc[(lim.n_C == 32) & (lim.alpha == 0.3), f"{method} C_D max"].iloc[0])
         below = conduction_errors(32, 0.3, 0.95 * bound, method.lower(), seeds[0])["euler"]
@@ -182,14 +192,15 @@ def conduction(ctx: StudyContext) -> StudyResult:
         "Error = discrete L2 norm at t = 0.1 divided by that of phi0. Columns PS and SD are the forward-Euler "
         "errors (the seed's quantity); 'spatial' is the semi-discrete error (exact time integration by "
         "expm_multiply) and 'temporal' the distance between forward Euler and the semi-discrete solution. "
-        f"A blank entry is a run that blew up (error above {UNSTABLE_ERROR}).", "",
+        "A blank entry is a run that blew up (a non-finite value or |phi| > 1e6 during the run).", "",
         f"**Why C_D = {cd_main} and not the seed's 1.0.** With dt = C_D dx^2 and dx the particle spacing, forward "
-        "Euler with these Laplacians is stable only below the limits in the last table (about 0.4-0.5 at "
-        "re = 3.1 dx; on a uniform lattice 0.37 at re = 2.1 dx and 0.96 at 6.1 dx). The seed's runs at C_D = 1 "
-        "and 2 are therefore not forward Euler with dt = C_D dx^2 at any usual re; the slides do not say which "
-        "length or integrator defines their C_D. Studies a and b use C_D = 0.25, inside every limit; study c "
-        "crosses it. Our errors are also larger than the seed's (its SD error at n_C = 32 is 4.3e-6): the "
-        "slides give neither the initial field nor the norm, so only the trends are comparable.", "",
+        "Euler with these Laplacians is stable only below the limits in the last table (at re = 3.1 dx: "
+        f"{lim['PS C_D max'].min():.2f}-{lim['SD C_D max'].max():.2f}; on a uniform lattice "
+        f"{wide_support.iloc[0]:.2f} at re = 2.1 dx and {wide_support.iloc[-1]:.2f} at 6.1 dx). "
+        "The seed's runs at C_D = 1 and 2 are therefore not forward Euler with dt = C_D dx^2 at any usual re; "
+        "the slides do not say which length or integrator defines their C_D. Studies a and b use C_D = 0.25, inside every limit; study c "
+        "crosses it. The slides give neither the initial field nor the norm, so only the trends are comparable "
+        "with the seed's numbers.", "",
         "### (a) versus n_C (alpha = 0.3)", "",
         markdown_table(side_by_side(show(a), seed_rows("a", "n_C"), "n_C", cols).join(
             a[["PS spatial", "SD spatial", "PS temporal", "SD temporal"]])), "",
@@ -200,7 +211,9 @@ def conduction(ctx: StudyContext) -> StudyResult:
         "Our PS converges faster than the seed's while our SD error is larger: with unstated initial data, "
         "norm and re the magnitudes are not comparable, but the qualitative finding holds - SD's error is "
         f"{a['PS spatial'].iloc[-1] / a['SD spatial'].iloc[-1]:.0f} times smaller than PS's at n_C = "
-        f"{int(a.n_C.iloc[-1])}, and PS's error grows linearly with alpha (table b) while SD's barely moves.", "",
+        f"{int(a.n_C.iloc[-1])}, and from alpha = 0.1 to 0.4 (table b) PS's spatial error grows "
+        f"{b['PS spatial'].iloc[-1] / b['PS spatial'].iloc[1]:.1f}-fold against SD's "
+        f"{b['SD spatial'].iloc[-1] / b['SD spatial'].iloc[1]:.1f}-fold.", "",
         f"![conduction vs n_C]({ctx.figure_link(fig_a)})", "",
         "### (b) versus alpha (n_C = 32)", "",
         markdown_table(side_by_side(show(b), seed_rows("b", "alpha"), "alpha", cols).join(

@@ -110,6 +110,11 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
     for col, (low, high, why) in _bands(dimension).items():
         checks.append(Check(name, f"order of {col}, alpha = 0.3", orders[col], low, high, why))
 
+    if dimension == 2:
+        stall = float(nc.PS_phi_x.iloc[-1])
+        checks.append(Check(name, "PS_phi_x stall level at n_C = 256 (alpha = 0.3)", stall, 1e-2, 2e-1,
+                            "the stalled PS gradient error is the O(alpha) moment error times phi_x: O(1e-2..1e-1) "
+                            "for alpha = 0.3 (seed: 4.07e-2, within a factor of 4 either way)"))
     uniform = _level_table(dimension, LEVELS, 0.0, MAIN_SEED, RE_FACTOR, ctx, f"{dimension}-D uniform")
     uniform_orders = fitted_orders(uniform, "n_C", cols, FINEST)
     for col in cols:
@@ -155,6 +160,15 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
                             ylabel="relative L2 error", title=f"{dimension}-D operator error, n_C = 128",
                             reference={c: seed_alpha[c].to_numpy() for c in cols}, logx=False)
 
+    ratios = np.concatenate([(nc[cols].to_numpy() / seed_nc[cols].to_numpy()).ravel(),
+                             (by_alpha[cols].to_numpy() / seed_alpha[cols].to_numpy()).ravel()])
+    ratio_low, ratio_high, ratio_median = float(ratios.min()), float(ratios.max()), float(np.median(ratios))
+    lap_col = cols[-1]
+    alpha0_gap = float(np.max(np.abs(uniform[[c for c in cols if c.startswith("PS")]].to_numpy()
+                                     - uniform[[c for c in cols if c.startswith("SD")]].to_numpy())
+                              / uniform[[c for c in cols if c.startswith("SD")]].to_numpy()))
+    alpha0_note = f" (largest relative difference {alpha0_gap:.1e})"
+    seed_alpha0_gap = float(seed_alpha[f"PS{lap_col[2:]}"].iloc[0] / seed_alpha[lap_col].iloc[0])
     order_table = pd.DataFrame([{"fit": "ours, alpha = 0.3", **orders}, {"fit": "seed, alpha = 0.3", **seed_orders},
                                 {"fit": "ours, alpha = 0", **uniform_orders}])
     md = [
@@ -174,9 +188,14 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
         f"### Sensitivity to re and the random seed (alpha = 0.3, orders over the finest {FINEST} levels "
         "with re < 1/2)", "", markdown_table(sens, "{:.3g}"), "",
         "### Checks", "", checks_table(checks), "",
-        "Comparison with the seed: the orders (the behaviour) are reproduced; the magnitudes agree to within "
-        "a factor of about 2-3, which is what differing unstated choices (test function, re, norm) produce: "
-        "at alpha = 0 the error constant scales with sum(w r^2)/sum(w), i.e. with re, and with the wave number.",
+        f"Comparison with the seed: the orders (the behaviour) are reproduced. The magnitudes are not: over "
+        f"both tables our errors lie between {ratio_low:.2g} and {ratio_high:.2g} times the seed's (median "
+        f"{ratio_median:.2g}). At alpha = 0 our PS and SD rows are identical{alpha0_note}, as they must be on a "
+        "periodic symmetric lattice (the odd moments vanish, so the SD system decouples into the PS formulas); "
+        f"the seed's alpha = 0 PS and SD {'Laplacian' if dimension == 2 else 'phi_xx'} entries differ "
+        f"{seed_alpha0_gap:.0f}-fold, so its set-up is not a periodic lattice - most likely a bounded interval "
+        "with one-sided neighbourhoods near the ends, or another test function and norm. The slides state none "
+        "of these, which is why only the behaviour is checked.",
     ]
     return StudyResult(name=name, report="operators", title=f"{dimension}-D operator errors (PS vs SD)",
                        markdown="\n".join(md), checks=checks, tables={"vs_nc": nc, "vs_alpha": by_alpha,

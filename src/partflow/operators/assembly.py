@@ -26,10 +26,11 @@ from partflow.operators.neighbours import _cells_per_dim, _check_cloud, _check_r
 from partflow.validation import check_choice, check_finite_array, check_real
 
 METHODS = ("ps", "sd")
-#: Largest accepted 1-norm condition number of the scaled SD moment matrix. On perturbed
-#: lattices (alpha <= 0.9, re = 2.1..4.1 spacings) it stays below 2e4, measured in
-#: tests/unit/test_operators.py; at 1e8 round-off (eps * kappa ~ 1e-8) would start to
-#: corrupt the coefficients, so the limit leaves over three orders of headroom.
+#: Largest accepted 1-norm condition number of the scaled SD moment matrix. On periodic
+#: perturbed lattices (alpha <= 0.9, re = 2.1..4.1 spacings) it stays below 2e4 (measured in
+#: tests/unit/test_operators.py); one-sided corner neighbourhoods of bounded lattices reach
+#: about 4e7 at alpha ~ 0.8. At 1e8 round-off (eps * kappa ~ 1e-8) starts to corrupt the
+#: coefficients, so larger values are rejected as ill-conditioned.
 DEFAULT_MAX_CONDITION = 1e8
 
 
@@ -123,11 +124,14 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
     radius = _check_radius(re, box)
     _check_spacing(radius, pts, box)
     kappa_max = check_real("max_condition", max_condition, low=1.0)
+    for flag, value in (("laplacian", laplacian), ("gradient", gradient)):
+        if not isinstance(value, bool | np.bool_):
+            raise InvalidArgumentError(f"{flag} must be True or False, got {value!r}")
     if not (laplacian or gradient):
         raise InvalidArgumentError("at least one of laplacian and gradient must be True")
     n, d = pts.shape
     periodic = np.asarray(box.periodic)
-    cells_per_dim = _cells_per_dim(box, radius)
+    cells_per_dim = _cells_per_dim(box, radius, n)
     cells = build_cell_list(pts, np.asarray(box.lower), box.lengths, periodic, cells_per_dim)
     indptr = count_neighbours(pts, radius, box.lengths, periodic, cells_per_dim, cells)
     op_indptr = operator_indptr(indptr)
@@ -146,7 +150,7 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
                                     op_indices, laplacian, gradient, kappa_max, lap_data, grad_data, condition,
                                     status)
     counts = np.diff(indptr)
-    _raise_degenerate(status, pts, counts, chosen, condition, kappa_max, radius)
+    _raise_degenerate(status, np.asarray(positions, dtype=float), counts, chosen, condition, kappa_max, radius)
 
     # scipy may sort a matrix's indices in place, so no two matrices share index arrays.
     matrices: list[sp.csr_matrix] = []
@@ -163,7 +167,8 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
 def _apply(positions: np.ndarray, values: np.ndarray, re: float, method: str, box: Box | None,
            which: str) -> np.ndarray:
     pts = check_finite_array("positions", positions, ndim=2)
-    region = box if box is not None else Box.enclosing(pts, margin=float(re))
+    radius = check_real("re", re, low=0.0, low_open=True)
+    region = box if box is not None else Box.enclosing(pts, margin=radius)
     ops = build_operators(pts, re, method=method, box=region,
                           laplacian=which == "laplacian", gradient=which == "gradient")
     return ops.apply_laplacian(values) if which == "laplacian" else ops.apply_gradient(values)

@@ -47,8 +47,14 @@ def _check_radius(re: object, box: Box) -> float:
     return radius
 
 
-def _cells_per_dim(box: Box, re: float) -> np.ndarray:
-    return np.maximum(1, np.floor(box.lengths / re)).astype(np.int64)
+def _cells_per_dim(box: Box, re: float, count: int) -> np.ndarray:
+    """Cells of side >= re per direction, capped at about one particle per cell.
+
+    Larger cells are always correct (only more candidates are scanned); the cap keeps the cell
+    table O(n) however small re is.
+    """
+    cap = max(1, int(np.ceil(count ** (1.0 / box.dimension))))
+    return np.minimum(np.maximum(1.0, np.floor(box.lengths / re)), cap).astype(np.int64)
 
 
 def neighbour_lists(positions: np.ndarray, re: float, box: Box) -> tuple[np.ndarray, np.ndarray]:
@@ -60,7 +66,7 @@ def neighbour_lists(positions: np.ndarray, re: float, box: Box) -> tuple[np.ndar
     pts = _check_cloud(positions, box)
     radius = _check_radius(re, box)
     return neighbour_csr(pts, radius, np.asarray(box.lower), box.lengths,
-                         np.asarray(box.periodic), _cells_per_dim(box, radius))
+                         np.asarray(box.periodic), _cells_per_dim(box, radius, pts.shape[0]))
 
 
 def spatial_order(positions: np.ndarray, cell_size: float, box: Box) -> np.ndarray:
@@ -71,7 +77,7 @@ def spatial_order(positions: np.ndarray, cell_size: float, box: Box) -> np.ndarr
     """
     pts = _check_cloud(positions, box)
     size = check_real("cell_size", cell_size, low=0.0, low_open=True)
-    cells = _cells_per_dim(box, size)
+    cells = _cells_per_dim(box, size, pts.shape[0])
     coords = cell_coordinates(pts, np.asarray(box.lower), box.lengths, np.asarray(box.periodic), cells)
     key = coords[:, 0] if box.dimension == 1 else coords[:, 0] * cells[1] + coords[:, 1]
     return np.argsort(key, kind="stable")
