@@ -1,6 +1,7 @@
 """nox sessions: tests, verify (quick by default, ``-- --full`` for the seed's ranges), benchmarks, lint."""
 
 import os
+import shutil
 
 import nox
 
@@ -33,9 +34,25 @@ def benchmarks(session: nox.Session) -> None:
     """pytest-benchmark suite; writes reports/benchmarks.md."""
     session.install("-e", ".[test]")
     os.makedirs("reports", exist_ok=True)
-    session.run("pytest", "benchmarks", "-q", "--benchmark-json=reports/benchmarks.json",
-                "--benchmark-columns=median,min,max,rounds", *session.posargs, env=_environment())
+    targets = session.posargs or ["benchmarks"]
+    session.run("pytest", *targets, "-q", "--benchmark-json=reports/benchmarks.json",
+                "--benchmark-columns=median,min,max,rounds", env=_environment())
     session.run("python", "benchmarks/report.py", "reports/benchmarks.json", "reports/benchmarks.md")
+
+
+@nox.session(python=PYTHON)
+def peers(session: nox.Session) -> None:
+    """Optional: PyClaw (Clawpack, built from source with gfortran) beside partflow; writes reports/peers.md."""
+    if shutil.which("gfortran") is None:
+        if shutil.which("apt-get") and hasattr(os, "geteuid") and os.geteuid() == 0:
+            session.run("apt-get", "update", "-qq", external=True)
+            session.run("apt-get", "install", "-y", "-qq", "gfortran", external=True)
+        else:
+            session.error("Clawpack builds with gfortran: install it first (Debian: apt-get install gfortran)")
+    session.install("-e", ".")
+    session.install("clawpack")
+    os.makedirs("reports", exist_ok=True)
+    session.run("python", "benchmarks/peers_pyclaw.py", "reports/peers.md", env=_environment())
 
 
 @nox.session(python=PYTHON)
