@@ -195,11 +195,13 @@ def conduction(ctx: StudyContext) -> StudyResult:
         "A blank entry is a run that blew up (a non-finite value or |phi| > 1e6 during the run).", "",
         f"**Why C_D = {cd_main} and not the seed's 1.0.** With dt = C_D dx^2 and dx the particle spacing, forward "
         "Euler with these Laplacians is stable only below the limits in the last table (at re = 3.1 dx: "
-        f"{lim['PS C_D max'].min():.2f}-{lim['SD C_D max'].max():.2f}; on a uniform lattice "
+        f"{lim['PS C_D max'].min():.2f}-{lim['SD C_D max'].max():.2f}; "
+        "on a uniform lattice "
         f"{wide_support.iloc[0]:.2f} at re = 2.1 dx and {wide_support.iloc[-1]:.2f} at 6.1 dx). "
         "The seed's runs at C_D = 1 and 2 are therefore not forward Euler with dt = C_D dx^2 at any usual re; "
-        "the slides do not say which length or integrator defines their C_D. Studies a and b use C_D = 0.25, inside every limit; study c "
-        "crosses it. The slides give neither the initial field nor the norm, so only the trends are comparable "
+        "the slides do not say which length or integrator defines their C_D. Studies a and b use C_D = 0.25, "
+        "inside every limit; study c crosses it. The slides give neither the initial field nor the norm, "
+        "so only the trends are comparable "
         "with the seed's numbers.", "",
         "### (a) versus n_C (alpha = 0.3)", "",
         markdown_table(side_by_side(show(a), seed_rows("a", "n_C"), "n_C", cols).join(
