@@ -66,6 +66,10 @@ def render(data: dict) -> str:
             s = r["stats"]
             lines.append(f"| {r['name']} | {s['median']:.4g} | {s['min']:.4g} | {s['rounds']} | {extra} |")
         lines.append("")
+    cavity = Path("reports/sections/cavity_cpu_time.md")
+    if cavity.exists():
+        lines += ["## Cavity: CPU time of the diffusion operator (from `partflow verify`, study cavity_cpu_time)", "",
+                  cavity.read_text(encoding="utf-8").split("\n", 1)[1].replace("](figures/", "](figures/")]
     return "\n".join(lines)
 
 

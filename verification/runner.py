@@ -134,6 +134,11 @@ def _write_index(out: Path, summaries: list[dict], import_failures: list[str]) -
                      f"{sum(c['passed'] for c in targets)}/{len(targets)} | {s['seconds']:.1f} | {s['revision']} |")
     if (out / "benchmarks.md").exists():
         lines += ["", "Benchmarks: [benchmarks.md](benchmarks.md) (written by `nox -s benchmarks`)."]
+    if (out / "peers.md").exists():
+        lines += ["", "PyClaw beside partflow: [peers.md](peers.md) (written by `nox -s peers`)."]
+    if (out / "full" / "index.md").exists():
+        lines += ["", "Full-size results (`--full`, long runs kept from an earlier session run): "
+                  "[full/index.md](full/index.md)."]
     lines += ["", "## Packages", "", "| package | version |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in package_versions().items()]
     lines += ["", "## Machine", "", "| item | value |", "|---|---|"]

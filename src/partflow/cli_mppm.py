@@ -31,7 +31,7 @@ CHECKPOINT_NAME = "checkpoint.npz"
 def add_mppm_commands(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``cavity`` sub-command to the sub-parsers of ``partflow run``.
 
-    The parser sets ``func``: call ``args.func(args)``; it returns the exit status
+    The parser sets ``handler``: call ``args.handler(args)``; it returns the exit status
     (0 done, 2 invalid argument, 3 blow-up).
     """
     parser = subparsers.add_parser("cavity", help="MPPM lid-driven cavity (seed slides 'Lid-driven cavity')",
@@ -52,7 +52,7 @@ def add_mppm_commands(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--output-every", type=float, default=10.0, help="time between VTK/npz outputs")
     parser.add_argument("--resume", action="store_true", help=f"continue from OUT/{CHECKPOINT_NAME}")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    parser.set_defaults(func=run_cavity_command)
+    parser.set_defaults(handler=run_cavity_command)
 
 
 def write_fields(out: Path, stepper: Stepper, state: State, index: int) -> None:

@@ -82,3 +82,12 @@ def test_bad_pressure_arguments():
         solver.solve(np.zeros((7, 8)), dt=0.1)
     with pytest.raises(InvalidArgumentError):
         solver.solve(np.full((8, 8), np.nan), dt=0.1)
+
+
+def test_correct_rejects_bad_shapes():
+    mesh = PressureMesh(8, 8)
+    solver = PressureSolver(mesh)
+    with pytest.raises(InvalidArgumentError):
+        solver.correct(np.zeros((8, 8)), np.zeros((8, 9)), np.zeros((8, 8)), 0.1)
+    with pytest.raises(InvalidArgumentError):
+        solver.correct(np.zeros((9, 8)), np.zeros((8, 9)), np.zeros((8, 8)), -0.1)

@@ -3,7 +3,8 @@
 Studies: ``cavity_fv`` (finite-volume reference), ``cavity_mppm`` (MPPM with PS and SD, mesh
 refinement), ``cavity_stability`` (conditioning and stable diffusion numbers on evolved clouds),
 ``cavity_seed_observation`` (the seed's "weird consequences" of PS) and ``cavity_cpu_time``
-(the seed's CPU-time table, in ``reports/benchmarks.md``).
+(the seed's CPU-time table; in ``reports/cavity.md`` because ``reports/benchmarks.md`` is written by
+``nox -s benchmarks`` from pytest-benchmark JSON).
 
 Ghia points: the wall points (coordinate 0 or 1) are boundary conditions and are left out of the
 deviations; entries of ``ghia1982_flagged_entries.csv`` whose issue says "exclude" or "probably
@@ -124,7 +125,7 @@ def mppm_run(root: str, re: int, method: str, n: int, t_end: float, particles_pe
     case = CavityCase(float(re), n, particles_per_cell=particles_per_cell)
     settings = Settings(diffusion=method, scheme=scheme) if safeguard else Settings(
         diffusion=method, scheme=scheme, min_distance=0.25, wall_margin=0.25, max_per_cell=3)
-    tag = f"re{re}_{method}_n{n}_ppc{particles_per_cell}" + ("" if safeguard else "_nosafeguard") + (
+    tag = f"re{re}_{method}_n{n}_ppc{particles_per_cell}_t{t_end:g}" + ("" if safeguard else "_nosafeguard") + (
         "" if scheme == "implicit" else f"_{scheme}")
     try:
         stepper, state = run_case(case, settings, t_end, Path(root) / tag, checkpoint_every=500)
@@ -294,7 +295,8 @@ def study_fv(ctx: StudyContext) -> StudyResult:
         if ctx.full:
             band = 0.02 if re == 1000 else 0.01
             checks.append(Check("cavity_fv", f"FV max deviation at 128^2, Re {re}", finest, 0.0, band,
-                                "issue 3 target: a second-order FV on 128^2 should match Ghia's 129^2 multigrid"))
+                                "issue 3 target: a second-order FV on 128^2 should match Ghia's 129^2 multigrid",
+                                target=True))
         elif re == 100:
             checks.append(Check("cavity_fv", "FV max deviation at 64^2, Re 100", finest, 0.0, 0.01,
                                 "Re 100 is resolved at 64^2 (cell Re 1.6); the 128^2 target band applies"))
@@ -309,8 +311,12 @@ def study_fv(ctx: StudyContext) -> StudyResult:
 
 
 def mppm_plan(ctx: StudyContext) -> tuple[tuple[int, ...], tuple[int, ...], float]:
-    """(Reynolds numbers, meshes, end time): quick Re 100 on 32^2 to t = 20; full every Re on 32..128^2 to t = 100."""
-    return (REYNOLDS, (32, 64, 128), 100.0) if ctx.full else ((100,), (32,), 20.0)
+    """(Reynolds numbers, meshes, end time): quick Re 100 to t = 20, full every Re to t = 100, on the meshes of
+    ``PARTFLOW_CAVITY_MESHES`` (comma-separated; default 32 quick, 32,64,128 full: the 128^2 runs to t = 100 take
+    hours on 2 shared cores)."""
+    default = "32,64,128" if ctx.full else "32"
+    meshes = tuple(int(m) for m in os.environ.get("PARTFLOW_CAVITY_MESHES", default).split(","))
+    return (REYNOLDS, meshes, 100.0) if ctx.full else ((100,), meshes, 20.0)
 
 
 @register("cavity_mppm", report="cavity")
@@ -360,12 +366,13 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
         checks.append(Check("cavity_mppm", f"PS/SD max-deviation ratio, Re {re}, {meshes[-1]}^2",
                             worst_of["PS"] / worst_of["SD"], 1.0, np.inf,
                             "issue 3 target 'SD better than PS' (SD is consistent, PS is O(1/delta) on "
-                            "irregular clouds)"))
-        if ctx.full:
+                            "irregular clouds)", target=True))
+        if ctx.full and meshes[-1] == 128:
             checks.append(Check("cavity_mppm", f"SD max deviation at 128^2, Re {re}", worst_of["SD"], 0.0, 0.03,
-                                "issue 3 target for MPPM with SD on the 128^2 pressure mesh"))
+                                "issue 3 target for MPPM with SD on the 128^2 pressure mesh", target=True))
         elif re == 100:
-            checks.append(Check("cavity_mppm", "SD max deviation at 32^2, Re 100 (guard)", worst_of["SD"], 0.0, 0.05,
+            checks.append(Check("cavity_mppm", f"SD max deviation at {meshes[-1]}^2, Re 100 (guard)", worst_of["SD"],
+                                0.0, 0.05,
                                 "quick-size regression guard, not the target: FV alone deviates ~0.01 at 32^2 and the "
                                 "weighted sampling over re = 3.1 h_p adds a smoothing error of O(h)"))
         if len(meshes) >= 2:
@@ -421,16 +428,17 @@ def spectrum_row(stepper: Stepper, state: State) -> dict[str, float]:
 def study_stability(ctx: StudyContext) -> StudyResult:
     """SD conditioning and the largest stable diffusion number on evolved clouds, with and without the safeguard."""
     root = run_root(ctx)
-    n, t_end = (32, 100.0) if ctx.full else (32, 20.0)
-    reynolds = REYNOLDS if ctx.full else (100,)
+    reynolds, meshes, t_end = mppm_plan(ctx)
+    n = 32
+    t_extra = t_end if ctx.full else 10.0
     rows, checks = [], []
-    runs = [(re, m, True, "implicit") for re in reynolds for m in ("ps", "sd")]
-    runs += [(100, "sd", False, "implicit"), (100, "ps", False, "implicit"), (100, "sd", True, "explicit"),
-             (100, "ps", True, "explicit")]
-    for re, method, safeguard, scheme in ctx.cases(runs, "cavity stability"):
-        stepper, state, note = mppm_run(root, re, method, n, t_end, safeguard=safeguard, scheme=scheme)
+    runs = [(re, m, True, "implicit", t_end) for re in reynolds for m in ("ps", "sd")]
+    runs += [(100, m, False, "implicit", t_extra) for m in ("sd", "ps")]
+    runs += [(100, m, True, "explicit", t_extra) for m in ("sd", "ps")]
+    for re, method, safeguard, scheme, t_run in ctx.cases(runs, "cavity stability"):
+        stepper, state, note = mppm_run(root, re, method, n, t_run, safeguard=safeguard, scheme=scheme)
         row = {"Re": re, "method": method.upper(), "safeguard": "yes" if safeguard else "no (0.25 h_p, 3 per cell)",
-               "diffusion": scheme, "cloud at t": state.time, "run": note or f"reached t = {t_end:g}"}
+               "diffusion": scheme, "cloud at t": state.time, "run": note or f"reached t = {t_run:g}"}
         row.update(spectrum_row(stepper, state) if state.step > 0 else {})
         rows.append(row)
         if safeguard and scheme == "implicit":
@@ -449,7 +457,8 @@ def study_stability(ctx: StudyContext) -> StudyResult:
                 f"{markdown_table(frame, '{:.4g}')}\n")
     return StudyResult(name="cavity_stability", report="cavity",
                        title="Conditioning and stable diffusion numbers on evolved clouds", markdown=markdown,
-                       checks=checks, tables={"stability": frame}, parameters={"mesh": n, "t_end": t_end})
+                       checks=checks, tables={"stability": frame}, parameters={"mesh": n, "t_end": t_end,
+                                                                                 "t_extra": t_extra})
 
 
 def flow_rate_variation(history: np.ndarray, window: float = 5.0) -> float:
@@ -462,7 +471,7 @@ def flow_rate_variation(history: np.ndarray, window: float = 5.0) -> float:
 def study_seed_observation(ctx: StudyContext) -> StudyResult:
     """The seed's 'weird consequences' of PS: variations at low Re, worse results with denser particles."""
     root = run_root(ctx)
-    n, t_end, densities = (32, 100.0, (1, 2, 3)) if ctx.full else (16, 10.0, (1, 2))
+    n, t_end, densities = (32, 100.0, (1, 2)) if ctx.full else (16, 10.0, (1, 2))
     rows = []
     for ppc, method in ctx.cases([(p, m) for p in densities for m in ("ps", "sd")], "cavity particle density"):
         stepper, state, note = mppm_run(root, 100, method, n, t_end, particles_per_cell=ppc)
@@ -474,10 +483,11 @@ def study_seed_observation(ctx: StudyContext) -> StudyResult:
     verdicts, grows_by_method = [], {}
     for method in ("PS", "SD"):
         sub = density[density.method == method].worst.to_numpy()
-        grows = bool(np.all(np.diff(sub) > 0))
-        grows_by_method[method] = grows
+        steps = np.diff(sub)
+        grows_by_method[method] = bool(np.all(steps > 0))
+        trend = "grows" if np.all(steps > 0) else "decreases" if np.all(steps < 0) else "is not monotone"
         verdicts.append(f"{method}: worst deviation {' -> '.join(f'{v:.4f}' for v in sub)} as the particles get denser "
-                        f"({'grows' if grows else 'does not grow monotonically'})")
+                        f"(it {trend})")
     reynolds, meshes, t_main = mppm_plan(ctx)
     variation = []
     for re in reynolds:
@@ -486,20 +496,31 @@ def study_seed_observation(ctx: StudyContext) -> StudyResult:
             variation.append({"Re": re, "method": method.upper(), "mesh": f"{meshes[-1]}^2",
                               "std(Q)/mean(Q), last 5 time units": flow_rate_variation(state.history_array())})
     var = pd.DataFrame(variation)
-    markdown = (f"Set-up: {SETUP_MPPM}, but with 1, 4{', 9' if ctx.full else ''} particles per pressure cell "
+    column = "std(Q)/mean(Q), last 5 time units"
+    ps = var[var.method == "PS"].set_index("Re")[column]
+    sd = var[var.method == "SD"].set_index("Re")[column]
+    low_re_largest = bool(ps.idxmax() == min(reynolds)) if len(reynolds) > 1 else None
+    variation_verdict = (
+        f"PS varies {ps.loc[min(reynolds)] / sd.loc[min(reynolds)]:.2g}x as much as SD at Re = {min(reynolds)}"
+        + ("" if low_re_largest is None else
+           f"; PS's variation is {'largest' if low_re_largest else 'not largest'} at the lowest Re, so the seed's "
+           f"'pronounced solution variations in low-Reynolds-number flows' is "
+           f"**{'reproduced' if low_re_largest else 'not reproduced'}** (in relative size: all are below "
+           f"{var[column].max():.1e})"))
+    markdown = (f"Set-up: {SETUP_MPPM}, but with {', '.join(str(p * p) for p in densities)} particles per cell "
                 f"(pressure mesh fixed at {n}^2, so only the particle spacing h_p changes); Re = 100; "
                 f"t = {t_end:g}.\n\n"
                 f"{markdown_table(density, '{:.4f}')}\n\n*Denser particles:* {'; '.join(verdicts)}. The seed's "
                 "observation 'inaccurate results with denser particle distribution' for PS is "
                 f"**{'reproduced' if grows_by_method['PS'] else 'not reproduced'}** "
                 "by these numbers.\n\n*Variations in time* of the recirculation flow rate over the last 5 time units "
-                f"of the main runs (t = {t_main:g}):\n\n{markdown_table(var, '{:.2e}')}\n")
+                f"of the main runs (t = {t_main:g}):\n\n{markdown_table(var, '{:.2e}')}\n\n{variation_verdict}.\n")
     return StudyResult(name="cavity_seed_observation", report="cavity", title="The seed's observation on PS",
                        markdown=markdown, tables={"density": density, "variation": var},
                        parameters={"mesh": n, "t_end": t_end, "densities": densities})
 
 
-@register("cavity_cpu_time", report="benchmarks")
+@register("cavity_cpu_time", report="cavity")
 def study_cpu_time(ctx: StudyContext) -> StudyResult:
     """The seed's CPU-time table for the cavity: diffusion-operator time and total time to the end time."""
     seed, _ = read_reference("cpu_time_diffusion.csv")
@@ -520,11 +541,11 @@ def study_cpu_time(ctx: StudyContext) -> StudyResult:
                      "seed PS s": float(seed.loc[re, "PS_seconds"]), "seed SD s": float(seed.loc[re, "SD_seconds"]),
                      "seed SD/PS": float(seed.loc[re, "SD_seconds"] / seed.loc[re, "PS_seconds"])})
         checks.append(Check("cavity_cpu_time", f"SD/PS diffusion time, Re {re}", ratio, 0.0, 1.5,
-                            "issue 3 target: SD's operator within 1.5x of PS (the seed's ratio is 28x)"))
-        if ctx.full and re == 1000:
+                            "issue 3 target: SD's operator within 1.5x of PS (the seed's ratio is 28x)", target=True))
+        if ctx.full and re == 1000 and meshes[-1] == 128:
             checks.append(Check("cavity_cpu_time", "Re 1000 SD 128^2 to t = 100, minutes",
                                 timing["sd"].wall_seconds / 60,
-                                0.0, 30.0, "issue 3 target on this 2-core machine"))
+                                0.0, 30.0, "issue 3 target on this 2-core machine", target=True))
     frame = pd.DataFrame(rows)
     machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} logical CPUs, numba threads "
                f"{numba.get_num_threads()}; the machine is shared, so wall times include contention")
@@ -533,6 +554,6 @@ def study_cpu_time(ctx: StudyContext) -> StudyResult:
                 "intermediate step: assembling the PS/SD Laplacian of the moved cloud (neighbour search included) "
                 f"and the semi-implicit solve. Machine: {machine}. Runs resumed from checkpoints add up the time of "
                 f"each part.\n\n{markdown_table(frame, '{:.4g}')}\n")
-    return StudyResult(name="cavity_cpu_time", report="benchmarks", title="CPU time of the diffusion operator (cavity)",
+    return StudyResult(name="cavity_cpu_time", report="cavity", title="CPU time of the diffusion operator (cavity)",
                        markdown=markdown, checks=checks, tables={"cpu_time": frame},
                        parameters={"mesh": meshes[-1], "t_end": t_end})

@@ -14,8 +14,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
+from partflow.errors import InvalidArgumentError
 from partflow.mppm.mesh import PressureMesh
 from partflow.validation import check_finite_array, check_real
+
+
+def _check_faces(mesh: PressureMesh, u_face: np.ndarray | None, v_face: np.ndarray | None = None) -> None:
+    if u_face is not None:
+        check_finite_array("u_face", u_face, shape=(mesh.nx + 1, mesh.ny))
+    if v_face is not None:
+        check_finite_array("v_face", v_face, shape=(mesh.nx, mesh.ny + 1))
 
 
 def _extended_u(mesh: PressureMesh, u_face: np.ndarray, lid_velocity: float) -> RegularGridInterpolator:
@@ -37,6 +45,8 @@ def _extended_v(mesh: PressureMesh, v_face: np.ndarray) -> RegularGridInterpolat
 def face_velocity_at(mesh: PressureMesh, u_face: np.ndarray, v_face: np.ndarray, points: np.ndarray,
                      lid_velocity: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Bilinear interpolation of the staggered components at ``points`` (``(m, 2)``), walls included."""
+    _check_faces(mesh, u_face, v_face)
+    check_real("lid_velocity", lid_velocity)
     pts = check_finite_array("points", points, ndim=2, shape=(None, 2))
     pts = np.clip(pts, mesh.lower, mesh.upper)
     return _extended_u(mesh, u_face, lid_velocity)(pts), _extended_v(mesh, v_face)(pts)
@@ -47,6 +57,7 @@ def stream_function(mesh: PressureMesh, u_face: np.ndarray) -> np.ndarray:
 
     ``u = d psi/dy``, so the clockwise primary vortex of a lid moving in +x has ``psi < 0``.
     """
+    _check_faces(mesh, u_face)
     psi = np.zeros((mesh.nx + 1, mesh.ny + 1))
     psi[:, 1:] = np.cumsum(u_face * mesh.dy, axis=1)
     return psi
@@ -63,6 +74,7 @@ class Vortex:
 
 def primary_vortex(mesh: PressureMesh, psi: np.ndarray) -> Vortex:
     """Minimum of ``psi`` over the interior nodes, centre refined by a 1-D parabola in x and y."""
+    check_finite_array("psi", psi, shape=(mesh.nx + 1, mesh.ny + 1))
     interior = psi[1:-1, 1:-1]
     i, j = np.unravel_index(int(np.argmin(interior)), interior.shape)
     i += 1
@@ -87,6 +99,7 @@ def recirculation_flow_rate(mesh: PressureMesh, u_face: np.ndarray, x: float | N
     This is the volume flux per unit depth carried back against the lid by the primary vortex;
     at steady state it equals ``-psi_min`` on that line.
     """
+    _check_faces(mesh, u_face)
     xc = 0.5 * (mesh.lower[0] + mesh.upper[0]) if x is None else check_real(
         "x", x, low=mesh.lower[0], high=mesh.upper[0])
     s = (xc - mesh.lower[0]) / mesh.dx
@@ -98,5 +111,9 @@ def recirculation_flow_rate(mesh: PressureMesh, u_face: np.ndarray, x: float | N
 
 def profile_deviation(computed: np.ndarray, reference: np.ndarray) -> tuple[float, float]:
     """``(max, rms)`` of ``|computed - reference|`` over the points given."""
-    diff = np.abs(np.asarray(computed, dtype=float) - np.asarray(reference, dtype=float))
+    got = check_finite_array("computed", computed, ndim=1)
+    want = check_finite_array("reference", reference, shape=(got.size,))
+    if got.size == 0:
+        raise InvalidArgumentError("computed is empty; at least one point is needed")
+    diff = np.abs(got - want)
     return float(diff.max()), float(np.sqrt(np.mean(diff * diff)))

@@ -98,8 +98,11 @@ class PressureSolver:
                 rho: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         """Face velocities after the correction ``u_e = u_e* - (dt/rho)(p_E - p_P)/dx`` on open faces."""
         mesh = self.mesh
-        u_new = u_face.copy()
-        v_new = v_face.copy()
+        u_new = check_finite_array("u_face", u_face, shape=(mesh.nx + 1, mesh.ny)).copy()
+        v_new = check_finite_array("v_face", v_face, shape=(mesh.nx, mesh.ny + 1)).copy()
+        check_finite_array("pressure", pressure, shape=(mesh.nx, mesh.ny))
+        check_real("dt", dt, low=0.0, low_open=True)
+        check_real("rho", rho, low=0.0, low_open=True)
         open_x, open_y = mesh.open_x_faces(), mesh.open_y_faces()
         grad_x = np.zeros_like(u_face)
         grad_x[1:-1] = (pressure[1:] - pressure[:-1]) / mesh.dx

@@ -1,0 +1,49 @@
+"""MPPM speed benchmarks (pytest-benchmark; not timed tests).
+
+Run: ``pytest benchmarks/test_mppm_benchmarks.py --benchmark-only``. Each benchmark evolves the 128^2
+cavity (Re 1000, 1 particle per cell, re = 3.1 h_p, about 30 neighbours) for 40 steps from rest first
+so the cloud is no longer a lattice, then times one piece of a step. ``extra_info`` carries the
+particle count, so particle-steps per second = particles / mean time.
+"""
+
+import numpy as np
+import pytest
+
+from partflow.mppm.cavity import CavityCase, setup
+from partflow.mppm.solver import Settings, run
+
+MESH = 128
+
+
+@pytest.fixture(scope="module", params=["ps", "sd"])
+def evolved(request):
+    stepper, state = setup(CavityCase(1000.0, MESH), Settings(diffusion=request.param))
+    run(stepper, state, 40 * 0.5 / MESH)
+    return stepper, state
+
+
+def test_full_step(benchmark, evolved):
+    stepper, state = evolved
+    benchmark.extra_info["particles"] = int(state.positions.shape[0])
+    benchmark.pedantic(stepper.advance, args=(state,), rounds=10, iterations=1, warmup_rounds=1)
+
+
+def test_diffusion_operator(benchmark, evolved):
+    """Assembly of the PS/SD Laplacian of the moved cloud plus the semi-implicit solve (the seed's 'diffusion')."""
+    stepper, state = evolved
+    dt = 0.5 / MESH
+
+    def diffusion():
+        return stepper.diffuse(state.velocities, stepper.laplacian(state.positions), dt, state.step, state.time)
+
+    benchmark.extra_info["particles"] = int(state.positions.shape[0])
+    benchmark.pedantic(diffusion, rounds=10, iterations=1, warmup_rounds=1)
+
+
+def test_pressure_solve(benchmark, evolved):
+    stepper, state = evolved
+    solver = stepper.pressure_solver
+    u, v = state.u_face + 0.01, state.v_face.copy()
+    u[[0, -1]] = 0.0
+    result = benchmark.pedantic(solver.project, args=(u, v, 0.5 / MESH), rounds=20, iterations=1, warmup_rounds=1)
+    assert np.abs(solver.mesh.divergence(result[1], result[2])).max() < 1e-10

@@ -1,0 +1,51 @@
+"""``partflow run cavity`` sub-command (through add_mppm_commands, as partflow.cli wires it)."""
+
+import argparse
+
+import numpy as np
+import pytest
+
+from partflow.cli_mppm import add_mppm_commands
+from partflow.io import load_checkpoint
+
+
+def parse(argv):
+    parser = argparse.ArgumentParser(prog="partflow")
+    run = parser.add_subparsers(dest="command").add_parser("run")
+    add_mppm_commands(run.add_subparsers(dest="case"))
+    return parser.parse_args(argv)
+
+
+def main(argv):
+    args = parse(argv)
+    return args.handler(args)
+
+
+def test_run_writes_vtk_npz_history_and_resumes(tmp_path, capsys):
+    out = tmp_path / "cavity"
+    common = ["run", "cavity", "--re", "100", "--mesh", "8", "--out", str(out), "--no-progress"]
+    assert main(common + ["--t-end", "1.0", "--checkpoint-every", "4", "--output-every", "0.5"]) == 0
+    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtk", "mesh_0002.vtk", "fields_0002.npz"):
+        assert (out / name).exists(), name
+    arrays, meta = load_checkpoint(out / "checkpoint.npz")
+    assert meta["state"]["time"] == pytest.approx(1.0) and meta["case"]["cells"] == 8
+    assert main(common + ["--t-end", "1.5", "--resume"]) == 0
+    arrays, meta = load_checkpoint(out / "checkpoint.npz")
+    assert meta["state"]["time"] == pytest.approx(1.5)
+    history = np.loadtxt(out / "history.csv", delimiter=",", skiprows=1)
+    assert history[-1, 0] == pytest.approx(1.5) and np.all(np.diff(history[:, 0]) > 0)
+    assert "t = 1.5" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("bad", [["--re", "0"], ["--re", "-10"], ["--mesh", "3"], ["--t-end", "0"],
+                                 ["--t-end", "-1"], ["--dt", "5"], ["--cfl", "3"], ["--checkpoint-every", "0"]])
+def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, bad):
+    argv = ["run", "cavity", "--re", "100", "--mesh", "8", "--t-end", "0.2", "--out", str(tmp_path), "--no-progress"]
+    assert main(argv + bad) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("partflow: error:")
+
+
+def test_resume_without_checkpoint_is_an_error(tmp_path, capsys):
+    assert main(["run", "cavity", "--out", str(tmp_path / "none"), "--resume", "--no-progress"]) == 2
+    assert "does not exist" in capsys.readouterr().err
