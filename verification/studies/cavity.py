@@ -15,16 +15,12 @@ from there, so a long ``--full`` run may be continued.
 
 from __future__ import annotations
 
-import functools
 import os
 import platform
-from dataclasses import dataclass
-from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
@@ -32,16 +28,11 @@ import scipy.linalg  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 
 from partflow.convergence import observed_order  # noqa: E402
-from partflow.errors import SimulationBlowUpError  # noqa: E402
-from partflow.fv.cavity import FVCavityResult, solve_cavity_fv  # noqa: E402
-from partflow.mppm.cavity import CavityCase, run_case, setup  # noqa: E402
 from partflow.mppm.diagnostics import (  # noqa: E402
-    face_velocity_at,
     primary_vortex,
-    profile_deviation,
     stream_function,
 )
-from partflow.mppm.solver import Settings, State, Stepper, load_state  # noqa: E402
+from partflow.mppm.solver import State, Stepper  # noqa: E402
 from verification.framework import (  # noqa: E402
     Check,
     StudyContext,
@@ -50,213 +41,30 @@ from verification.framework import (  # noqa: E402
     read_reference,
     register,
 )
-
-REYNOLDS = (100, 400, 1000)
-FV_TOLERANCE = 1e-6
-SETUP_MPPM = ("unit square, lid u = 1, rho = 1, nu = 1/Re, start from rest; pressure mesh n x n cells; "
-              "1 fluid particle per cell on a regular lattice (jitter 0, seed 0); wall particles on the four "
-              "walls at the particle spacing h_p; influence radius re = 3.1 h_p; dt = 0.5 h_p / max|u| (CFL); "
-              "semi-implicit diffusion (I - dt nu L) u* = u^n (safeguard); fluid particles kept >= 0.5 h_p from "
-              "walls and from each other, at most 2 per lattice cell, empty lattice cells refilled")
-SETUP_FV = (f"staggered MAC mesh n x n, central differences, explicit Euler + projection, "
-            f"dt = min(0.5 h/|u|, 0.2 h^2 Re, 1/(Re |u|^2)), run to max|du/dt| < {FV_TOLERANCE:g} or t = 100")
-
-
-@dataclass(frozen=True)
-class GhiaProfile:
-    """Ghia points of one Re on one centreline: coordinates, values, kept mask, dagger marks."""
-
-    coord: np.ndarray
-    value: np.ndarray
-    keep: np.ndarray
-    marked: np.ndarray
-
-
-def ghia(re: int) -> tuple[GhiaProfile, GhiaProfile]:
-    """``(u on x = 0.5 at y, v on y = 0.5 at x)`` for ``Re = re`` with the exclusions of the docstring."""
-    flags, _ = read_reference("ghia1982_flagged_entries.csv")
-    out = []
-    for table, name, column in (("I", "ghia1982_table1_u_vertical_centerline.csv", "y"),
-                                ("II", "ghia1982_table2_v_horizontal_centerline.csv", "x")):
-        frame, _ = read_reference(name)
-        coord = frame[column].to_numpy(float)
-        value = frame[f"{'u' if table == 'I' else 'v'}_Re{re}"].to_numpy(float)
-        keep = (coord > 0.0) & (coord < 1.0)
-        marked = np.zeros_like(keep)
-        for row in flags[(flags.table == table) & (flags.Re == re)].itertuples():
-            hit = np.isclose(coord, row.coord)
-            issue = row.issue.lower()
-            if "exclude" in issue or "probably wrong" in issue:
-                keep &= ~hit
-            else:
-                marked |= hit
-        out.append(GhiaProfile(coord, value, keep, marked))
-    return out[0], out[1]
-
-
-def centreline_points(coords: np.ndarray, vertical: bool) -> np.ndarray:
-    return np.c_[np.full(coords.size, 0.5), coords] if vertical else np.c_[coords, np.full(coords.size, 0.5)]
-
-
-def deviation_row(u_ghia: GhiaProfile, v_ghia: GhiaProfile, u: np.ndarray, v: np.ndarray) -> dict[str, float]:
-    mu, ru = profile_deviation(u[u_ghia.keep], u_ghia.value[u_ghia.keep])
-    mv, rv = profile_deviation(v[v_ghia.keep], v_ghia.value[v_ghia.keep])
-    return {"max|u-uG|": mu, "rms|u-uG|": ru, "max|v-vG|": mv, "rms|v-vG|": rv}
-
-
-@functools.cache
-def fv_run(n: int, re: int) -> FVCavityResult:
-    return solve_cavity_fv(n, float(re), t_end=100.0, steady_tolerance=FV_TOLERANCE)
-
-
-def fv_velocity(result: FVCavityResult, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return face_velocity_at(result.mesh, result.u_face, result.v_face, points)
-
-
-def mppm_velocity(stepper: Stepper, state: State, points: np.ndarray) -> np.ndarray:
-    """Particle velocities at ``points`` by the seed's weighted interpolation (wall particles included)."""
-    return stepper.sample(points, state.positions, state.velocities)
-
-
-@functools.cache
-def mppm_run(root: str, re: int, method: str, n: int, t_end: float, particles_per_cell: int = 1,
-             safeguard: bool = True, scheme: str = "implicit") -> tuple[Stepper, State, str]:
-    """Run (or resume, or load) one MPPM cavity; returns the stepper, the state and a failure note."""
-    case = CavityCase(float(re), n, particles_per_cell=particles_per_cell)
-    settings = Settings(diffusion=method, scheme=scheme) if safeguard else Settings(
-        diffusion=method, scheme=scheme, min_distance=0.25, wall_margin=0.25, max_per_cell=3)
-    tag = f"re{re}_{method}_n{n}_ppc{particles_per_cell}_t{t_end:g}" + ("" if safeguard else "_nosafeguard") + (
-        "" if scheme == "implicit" else f"_{scheme}")
-    try:
-        stepper, state = run_case(case, settings, t_end, Path(root) / tag, checkpoint_every=500)
-        return stepper, state, ""
-    except SimulationBlowUpError as error:
-        stepper, state = setup(case, settings)
-        if error.checkpoint is not None:
-            state, _ = load_state(error.checkpoint)
-        return stepper, state, (f"blew up at step {error.step}, t = {error.time:.4g} "
-                                f"(last checkpoint t = {state.time:.4g})")
-
-
-def run_root(ctx: StudyContext) -> str:
-    return str(ctx.out_dir.resolve().parent / "runs" / "cavity")
-
-
-def mppm_row(stepper: Stepper, state: State, re: int) -> dict[str, float]:
-    u_g, v_g = ghia(re)
-    u = mppm_velocity(stepper, state, centreline_points(u_g.coord, True))[:, 0]
-    v = mppm_velocity(stepper, state, centreline_points(v_g.coord, False))[:, 1]
-    vortex = primary_vortex(stepper.problem.mesh, stream_function(stepper.problem.mesh, state.u_face))
-    return {**deviation_row(u_g, v_g, u, v), "psi_min": vortex.psi, "x_c": vortex.x, "y_c": vortex.y}
-
-
-def plot_profiles(ctx: StudyContext, re: int, curves: dict[str, tuple[np.ndarray, np.ndarray]], name: str) -> Path:
-    """u(0.5, y) and v(x, 0.5) curves (dict label -> (u on s, v on s), s = linspace(0, 1, 101)) with Ghia."""
-    u_g, v_g = ghia(re)
-    s = np.linspace(0.0, 1.0, 101)
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
-    for label, (u, v) in curves.items():
-        a.plot(u, s, label=label)
-        b.plot(s, v, label=label)
-    for ax, g, vertical in ((a, u_g, True), (b, v_g, False)):
-        x, y = (g.value, g.coord) if vertical else (g.coord, g.value)
-        ax.plot(x[g.keep], y[g.keep], "ko", mfc="none", label="Ghia et al. 1982")
-        ax.plot(x[~g.keep], y[~g.keep], "kx", label="Ghia, left out")
-    a.set(xlabel="u(0.5, y)", ylabel="y", title=f"Re = {re}: u on x = 0.5")
-    b.set(xlabel="x", ylabel="v(x, 0.5)", title=f"Re = {re}: v on y = 0.5")
-    a.legend(fontsize=7)
-    fig.tight_layout()
-    path = ctx.figure_dir / f"{name}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def profile_curves_mppm(stepper: Stepper, state: State) -> tuple[np.ndarray, np.ndarray]:
-    s = np.linspace(0.0, 1.0, 101)
-    return (mppm_velocity(stepper, state, centreline_points(s, True))[:, 0],
-            mppm_velocity(stepper, state, centreline_points(s, False))[:, 1])
-
-
-def profile_curves_fv(result: FVCavityResult) -> tuple[np.ndarray, np.ndarray]:
-    s = np.linspace(0.0, 1.0, 101)
-    return fv_velocity(result, centreline_points(s, True))[0], fv_velocity(result, centreline_points(s, False))[1]
-
-
-def plot_fields(ctx: StudyContext, stepper: Stepper, state: State, name: str) -> Path:
-    """Particle distribution, particle velocity and streamlines of the projected face field."""
-    mesh = stepper.problem.mesh
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.6))
-    pos, vel = state.positions, state.velocities
-    axes[0].scatter(pos[:, 0], pos[:, 1], s=0.3, c="k")
-    axes[0].set_title(f"particle distribution ({pos.shape[0]} particles)")
-    speed = np.hypot(vel[:, 0], vel[:, 1])
-    sc = axes[1].scatter(pos[:, 0], pos[:, 1], s=0.6, c=speed, cmap="viridis")
-    pick = slice(None, None, max(1, pos.shape[0] // 600))
-    axes[1].quiver(pos[pick, 0], pos[pick, 1], vel[pick, 0], vel[pick, 1], scale=12, width=0.002)
-    fig.colorbar(sc, ax=axes[1], label="|u|")
-    axes[1].set_title("particle velocity")
-    psi = stream_function(mesh, state.u_face)
-    levels = np.r_[np.linspace(psi.min(), 0.0, 16)[:-1], np.geomspace(1e-6, max(psi.max(), 2e-6), 6)]
-    axes[2].contour(mesh.x_faces(), mesh.y_faces(), psi.T, levels=np.unique(levels), colors="k", linewidths=0.6)
-    axes[2].set_title(f"streamlines, t = {state.time:.4g}")
-    for ax in axes:
-        ax.set_aspect("equal")
-        ax.set(xlim=(0, 1), ylim=(0, 1))
-    fig.tight_layout()
-    path = ctx.figure_dir / f"{name}.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
-
-
-def plot_flow_rate(ctx: StudyContext, histories: dict[str, np.ndarray], name: str) -> Path:
-    fig, ax = plt.subplots(figsize=(6.5, 4))
-    for label, history in histories.items():
-        ax.plot(history[:, 0], history[:, 3], label=label, lw=0.8)
-    ax.set(xlabel="t", ylabel="Q = int max(-u(0.5, y), 0) dy", title="recirculation flow rate")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = ctx.figure_dir / f"{name}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def fv_sizes(ctx: StudyContext, re: int) -> tuple[int, ...]:
-    """Full: 32^2, 64^2, 128^2 for every Re. Quick (CI budget): Re 100 on 32^2 and 64^2, Re 400 on 32^2,
-    Re 1000 left out (explicit Euler needs dt <= 1/Re there, 10^5 steps to t = 100)."""
-    if ctx.full:
-        return (32, 64, 128)
-    return {100: (32, 64), 400: (32,)}.get(re, ())
-
-
-def worst(row: dict[str, float]) -> float:
-    return max(row["max|u-uG|"], row["max|v-vG|"])
-
-
-def self_convergence(values: dict[int, np.ndarray]) -> tuple[list[float], float]:
-    """``e_n = max|f_n - f_2n|`` over consecutive meshes and the order ``log2(e_n / e_2n)`` of the last pair."""
-    sizes = sorted(values)
-    errors = [float(np.abs(values[a] - values[b]).max()) for a, b in zip(sizes[:-1], sizes[1:], strict=True)]
-    order = float(np.log2(errors[-2] / errors[-1])) if len(errors) >= 2 and errors[-1] > 0 else float("nan")
-    return errors, order
-
-
-def ghia_samples(re: int, sampler) -> np.ndarray:
-    """Computed u at Ghia's y and v at Ghia's x (kept points), concatenated."""
-    u_g, v_g = ghia(re)
-    u, v = sampler(u_g, v_g)
-    return np.r_[u[u_g.keep], v[v_g.keep]]
-
-
-def marks_note(re: int) -> str:
-    u_g, v_g = ghia(re)
-    left = [f"y = {c:.4f}" for c in u_g.coord[~u_g.keep & (u_g.coord > 0) & (u_g.coord < 1)]]
-    left += [f"x = {c:.4f} (v)" for c in v_g.coord[~v_g.keep & (v_g.coord > 0) & (v_g.coord < 1)]]
-    marked = [f"y = {c:.4f} (u)" for c in u_g.coord[u_g.marked]] + [f"x = {c:.4f} (v)" for c in v_g.coord[v_g.marked]]
-    return (f"Re = {re}: left out (flagged as wrong): {', '.join(left) or 'none'}; kept but marked "
-            f"(copy disagreement settled by majority) †: {', '.join(marked) or 'none'}; wall points left out.")
+from verification.studies.cavity_common import (  # noqa: E402
+    FV_TOLERANCE,
+    REYNOLDS,
+    SETUP_FV,
+    SETUP_MPPM,
+    centreline_points,
+    deviation_row,
+    fv_run,
+    fv_sizes,
+    fv_velocity,
+    ghia,
+    ghia_samples,
+    marks_note,
+    mppm_row,
+    mppm_run,
+    mppm_velocity,
+    plot_fields,
+    plot_flow_rate,
+    plot_profiles,
+    profile_curves_fv,
+    profile_curves_mppm,
+    run_root,
+    self_convergence,
+)
 
 
 @register("cavity_fv", report="cavity")
