@@ -46,19 +46,20 @@ TUBES = [(tube, method, size) for tube in ("tube1", "tube2", "tube3")
          for method, size in (("cpm", 11), ("upwind", 200), ("upwind", 800), ("vanleer", 200), ("vanleer", 800))]
 
 
-@pytest.mark.parametrize("case,method,size", CASES, ids=lambda v: str(v))
-def test_burgers_step_cpu_versus_l1(benchmark, case, method, size):
-    run_scalar_case(case, method, size, samples=2000)
-    result = benchmark.pedantic(run_scalar_case, args=(case, method, size), kwargs={"samples": 2000},
+def _cpu_versus_l1(benchmark, runner, case: str, method: str, size: int) -> None:
+    """Time one solve (after an untimed compile/warm-up run) and record its L1 error and size."""
+    runner(case, method, size, samples=2000)
+    result = benchmark.pedantic(runner, args=(case, method, size), kwargs={"samples": 2000},
                                 rounds=3, warmup_rounds=0)
     benchmark.extra_info.update(case=case, method=method, size=result.size, l1=result.l1, threads=1,
                                 operation="cpu versus l1")
 
 
+@pytest.mark.parametrize("case,method,size", CASES, ids=lambda v: str(v))
+def test_burgers_step_cpu_versus_l1(benchmark, case, method, size):
+    _cpu_versus_l1(benchmark, run_scalar_case, case, method, size)
+
+
 @pytest.mark.parametrize("tube,method,size", TUBES, ids=lambda v: str(v))
 def test_shock_tube_cpu_versus_l1(benchmark, tube, method, size):
-    run_shock_tube(tube, method, size, samples=2000)
-    result = benchmark.pedantic(run_shock_tube, args=(tube, method, size), kwargs={"samples": 2000},
-                                rounds=3, warmup_rounds=0)
-    benchmark.extra_info.update(case=tube, method=method, size=result.size, l1=result.l1, threads=1,
-                                operation="cpu versus l1")
+    _cpu_versus_l1(benchmark, run_shock_tube, tube, method, size)

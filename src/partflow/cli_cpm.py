@@ -91,41 +91,41 @@ def _guarded(run) -> int:
 def run_burgers_command(args: argparse.Namespace) -> int:
     """Run one scalar case with the chosen methods; write figures and npz into ``args.out``."""
     from partflow.cpm.cases import run_scalar_case
-    from partflow.cpm.plotting import plot_profiles, plot_trajectory
 
     def run() -> int:
-        args.out.mkdir(parents=True, exist_ok=True)
-        results = [run_scalar_case(args.case, m, _size(args, m, 33)) for m in _methods(args)]
-        _report(results)
-        plot_profiles(results, args.out / f"{args.case}_profile.png", title=f"Burgers / advection: {args.case}")
-        if "cpm" in _methods(args):
-            traj = run_scalar_case(args.case, "cpm", _size(args, "cpm", 33), record=40).trajectory
-            plot_trajectory(traj, args.out / f"{args.case}_xt.png", title=f"CPM particles, {args.case}")
-        _save(args.out, args.case, results)
-        return 0
+        return _run_profile_case(args, args.case, lambda m, size, **kw: run_scalar_case(args.case, m, size, **kw),
+                                 default_size=33, record=40, title=f"Burgers / advection: {args.case}")
 
     return _guarded(run)
+
+
+def _run_profile_case(args: argparse.Namespace, name: str, runner, *, default_size: int, record: int,
+                      title: str, labels: tuple[str, ...] | None = None) -> int:
+    """Run ``runner(method, size)`` for the chosen methods, report, plot profiles and CPM trajectories, save."""
+    from partflow.cpm.plotting import plot_profiles, plot_trajectory
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    results = [runner(m, _size(args, m, default_size)) for m in _methods(args)]
+    _report(results)
+    plot_profiles(results, args.out / f"{name}_profile.png", title=title,
+                  **({"labels": labels} if labels is not None else {}))
+    if "cpm" in _methods(args):
+        traj = runner("cpm", _size(args, "cpm", default_size), record=record).trajectory
+        plot_trajectory(traj, args.out / f"{name}_xt.png", title=f"CPM particles, {name}")
+    _save(args.out, name, results)
+    return 0
 
 
 def run_shocktube_command(args: argparse.Namespace) -> int:
     """Run one shock tube with the chosen methods; write figures and npz into ``args.out``."""
     from partflow.cpm.cases import run_shock_tube
-    from partflow.cpm.plotting import plot_profiles, plot_trajectory
 
     def run() -> int:
-        args.out.mkdir(parents=True, exist_ok=True)
         states = None if args.states is None else tuple(args.states)
-        results = [run_shock_tube(args.tube, m, _size(args, m, 21), t_end=args.t_end, states=states)
-                   for m in _methods(args)]
-        _report(results)
-        plot_profiles(results, args.out / f"{args.tube}_profile.png", title=f"shock tube {args.tube}",
-                      labels=("h", "v"))
-        if "cpm" in _methods(args):
-            traj = run_shock_tube(args.tube, "cpm", _size(args, "cpm", 21), t_end=args.t_end, states=states,
-                                  record=30).trajectory
-            plot_trajectory(traj, args.out / f"{args.tube}_xt.png", title=f"CPM particles, {args.tube}")
-        _save(args.out, args.tube, results)
-        return 0
+        return _run_profile_case(
+            args, args.tube,
+            lambda m, size, **kw: run_shock_tube(args.tube, m, size, t_end=args.t_end, states=states, **kw),
+            default_size=21, record=30, title=f"shock tube {args.tube}", labels=("h", "v"))
 
     return _guarded(run)
 
