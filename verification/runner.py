@@ -30,6 +30,7 @@ REPORT_TITLES = {
     "operators": "Particle operators: PS versus SD",
     "conduction": "Pure conduction",
     "cavity": "Lid-driven cavity",
+    "step": "Backward-facing step",
     "cpm": "Characteristic particle method",
 }
 PACKAGES = ("partflow", "numpy", "scipy", "numba", "pandas", "matplotlib")

@@ -1,6 +1,7 @@
-"""``partflow run cavity``: the MPPM lid-driven cavity from the command line.
+"""``partflow run cavity`` and ``partflow run step``: the MPPM cases from the command line.
 
     partflow run cavity --re 1000 --diffusion sd --mesh 128 --t-end 100 --out DIR [--resume]
+    partflow run step --re 389 --diffusion sd --mesh 34 --t-end 100 --out DIR [--resume]
 
 Shows a progress bar with t, dt and the steady residual; writes ``DIR/checkpoint.npz`` every
 ``--checkpoint-every`` steps (and at the end); every ``--output-every`` time units writes
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
@@ -21,24 +23,15 @@ from tqdm import tqdm
 
 from partflow.errors import PartflowError, SimulationBlowUpError
 from partflow.io import save_checkpoint, write_mesh_vtk, write_particles_vtk
-from partflow.mppm.cavity import CavityCase, problem, setup
+from partflow.mppm import cavity, step
 from partflow.mppm.solver import HISTORY_COLUMNS, Settings, State, Stepper, load_state, run
 from partflow.validation import check_integer, check_real
 
 CHECKPOINT_NAME = "checkpoint.npz"
 
 
-def add_mppm_commands(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``cavity`` sub-command to the sub-parsers of ``partflow run``.
-
-    The parser sets ``handler``: call ``args.handler(args)``; it returns the exit status
-    (0 done, 2 invalid argument, 3 blow-up).
-    """
-    parser = subparsers.add_parser("cavity", help="MPPM lid-driven cavity (seed slides 'Lid-driven cavity')",
-                                   description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--re", type=float, default=100.0, help="Reynolds number U L / nu (> 0)")
+def _common_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--diffusion", choices=("ps", "sd"), default="sd", help="particle Laplacian")
-    parser.add_argument("--mesh", type=int, default=32, help="pressure cells per side (>= 4)")
     parser.add_argument("--t-end", type=float, default=100.0, help="end time (> 0)")
     parser.add_argument("--out", type=Path, required=True, help="output directory")
     parser.add_argument("--particles-per-cell", type=int, default=1, help="fluid particles per cell per side")
@@ -46,13 +39,34 @@ def add_mppm_commands(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--scheme", choices=("implicit", "explicit"), default="implicit", help="diffusion in time")
     parser.add_argument("--cfl", type=float, default=0.5, help="dt = cfl h_p / max|u|")
     parser.add_argument("--dt", type=float, default=None, help="fixed time step (checked against the limits)")
-    parser.add_argument("--jitter", type=float, default=0.0, help="initial lattice jitter in spacings, [0, 1)")
-    parser.add_argument("--seed", type=int, default=0, help="random seed of the jitter")
     parser.add_argument("--checkpoint-every", type=int, default=500, help="steps between checkpoints")
     parser.add_argument("--output-every", type=float, default=10.0, help="time between VTK/npz outputs")
     parser.add_argument("--resume", action="store_true", help=f"continue from OUT/{CHECKPOINT_NAME}")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def add_mppm_commands(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``cavity`` and ``step`` sub-commands to the sub-parsers of ``partflow run``.
+
+    The parsers set ``handler``: call ``args.handler(args)``; it returns the exit status
+    (0 done, 2 invalid argument, 3 blow-up).
+    """
+    parser = subparsers.add_parser("cavity", help="MPPM lid-driven cavity (seed slides 'Lid-driven cavity')",
+                                   description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--re", type=float, default=100.0, help="Reynolds number U L / nu (> 0)")
+    parser.add_argument("--mesh", type=int, default=32, help="pressure cells per side (>= 4)")
+    parser.add_argument("--jitter", type=float, default=0.0, help="initial lattice jitter in spacings, [0, 1)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed of the jitter")
+    _common_arguments(parser)
     parser.set_defaults(handler=run_cavity_command)
+    parser = subparsers.add_parser("step", help="MPPM backward-facing step (seed slides 'Backward facing step flow')",
+                                   description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--re", type=float, default=100.0, help="Reynolds number U_b 2h / nu (> 0), Armaly's")
+    parser.add_argument("--mesh", type=int, default=17, help="pressure cells across the inlet height h (>= 4)")
+    parser.add_argument("--upstream", type=float, default=2.0, help="inlet channel length in h")
+    parser.add_argument("--downstream", type=float, default=20.0, help="channel length behind the step in h (>= 2)")
+    _common_arguments(parser)
+    parser.set_defaults(handler=run_step_command)
 
 
 def write_fields(out: Path, stepper: Stepper, state: State, index: int) -> None:
@@ -60,7 +74,7 @@ def write_fields(out: Path, stepper: Stepper, state: State, index: int) -> None:
     mesh = stepper.problem.mesh
     speed = np.hypot(state.velocities[:, 0], state.velocities[:, 1])
     write_particles_vtk(out / f"particles_{index:04d}.vtk", state.positions,
-                        {"velocity": state.velocities, "speed": speed}, title=f"MPPM cavity t={state.time:.6g}")
+                        {"velocity": state.velocities, "speed": speed}, title=f"MPPM particles t={state.time:.6g}")
     centre_velocity = np.stack([0.5 * (state.u_face[1:] + state.u_face[:-1]),
                                 0.5 * (state.v_face[:, 1:] + state.v_face[:, :-1])], axis=-1)
     write_mesh_vtk(out / f"mesh_{index:04d}.vtk", mesh.lower, (mesh.dx, mesh.dy), (mesh.nx, mesh.ny),
@@ -71,7 +85,22 @@ def write_fields(out: Path, stepper: Stepper, state: State, index: int) -> None:
 
 
 def run_cavity_command(args: argparse.Namespace) -> int:
-    """Run (or resume) the cavity as ``args`` asks; print errors as one line on stderr."""
+    """Run (or resume) the cavity as ``args`` asks."""
+    return _run_case_command(args, "cavity", cavity.CavityCase, cavity.problem, cavity.setup, lambda: cavity.CavityCase(
+        reynolds=args.re, cells=args.mesh, particles_per_cell=args.particles_per_cell, support=args.support,
+        jitter=args.jitter, seed=args.seed))
+
+
+def run_step_command(args: argparse.Namespace) -> int:
+    """Run (or resume) the backward-facing step as ``args`` asks."""
+    return _run_case_command(args, "step", step.StepCase, step.problem, step.setup, lambda: step.StepCase(
+        reynolds=args.re, inlet_cells=args.mesh, upstream=args.upstream, downstream=args.downstream,
+        particles_per_cell=args.particles_per_cell, support=args.support))
+
+
+def _run_case_command(args: argparse.Namespace, name: str, case_type: type, problem: Callable,
+                      setup: Callable, new_case: Callable) -> int:
+    """Run or resume case ``name``; print errors as one line on stderr."""
     try:
         out: Path = args.out
         t_end = check_real("--t-end", args.t_end, low=0.0, low_open=True)
@@ -80,11 +109,10 @@ def run_cavity_command(args: argparse.Namespace) -> int:
         checkpoint = out / CHECKPOINT_NAME
         if args.resume:
             state, meta = load_state(checkpoint)
-            case = CavityCase(**meta["case"])  # type: ignore[arg-type]
+            case = case_type(**meta["case"])  # type: ignore[arg-type]
             stepper = Stepper(problem(case), Settings(**meta["settings"]))
         else:
-            case = CavityCase(reynolds=args.re, cells=args.mesh, particles_per_cell=args.particles_per_cell,
-                              support=args.support, jitter=args.jitter, seed=args.seed)
+            case = new_case()
             settings = Settings(diffusion=args.diffusion, scheme=args.scheme, cfl=args.cfl, dt=args.dt)
             stepper, state = setup(case, settings)
         out.mkdir(parents=True, exist_ok=True)
@@ -110,8 +138,9 @@ def run_cavity_command(args: argparse.Namespace) -> int:
             bar.close()
         history = state.history_array()
         np.savetxt(out / "history.csv", history, delimiter=",", header=",".join(HISTORY_COLUMNS), comments="")
-        print(f"cavity Re={case.reynolds:g} {stepper.settings.diffusion.upper()} mesh {case.cells}^2: "
-              f"t = {state.time:.6g} after {state.step} steps, residual {state.residual:.3g}; "
+        print(f"{name} Re={case.reynolds:g} {stepper.settings.diffusion.upper()} "
+              f"mesh {stepper.problem.mesh.nx}x{stepper.problem.mesh.ny}: t = {state.time:.6g} after {state.step} "
+              f"steps, residual {state.residual:.3g}, monitor {history[-1, 3]:.4g}; "
               f"diffusion {state.diffusion_seconds:.1f} s; output in {out}")
         return 0
     except SimulationBlowUpError as error:

@@ -49,3 +49,26 @@ def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, bad):
 def test_resume_without_checkpoint_is_an_error(tmp_path, capsys):
     assert main(["run", "cavity", "--out", str(tmp_path / "none"), "--resume", "--no-progress"]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_step_runs_and_resumes(tmp_path, capsys):
+    out = tmp_path / "step"
+    common = ["run", "step", "--re", "100", "--mesh", "6", "--downstream", "6", "--out", str(out), "--no-progress"]
+    assert main(common + ["--t-end", "0.5", "--checkpoint-every", "4", "--output-every", "0.25"]) == 0
+    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtk", "mesh_0002.vtk", "fields_0002.npz"):
+        assert (out / name).exists(), name
+    _, meta = load_checkpoint(out / "checkpoint.npz")
+    assert meta["case"]["inlet_cells"] == 6 and meta["case"]["downstream"] == 6.0
+    assert main(common + ["--t-end", "0.8", "--resume"]) == 0
+    assert "step Re=100" in capsys.readouterr().out
+    history = np.loadtxt(out / "history.csv", delimiter=",", skiprows=1)
+    assert history[-1, 0] == pytest.approx(0.8)
+
+
+@pytest.mark.parametrize("bad", [["--re", "0"], ["--mesh", "3"], ["--downstream", "1"], ["--upstream", "-1"],
+                                 ["--t-end", "0"], ["--dt", "5"]])
+def test_step_bad_arguments_exit_2(tmp_path, capsys, bad):
+    argv = ["run", "step", "--mesh", "6", "--t-end", "0.2", "--out", str(tmp_path), "--no-progress"]
+    assert main(argv + bad) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("partflow: error:")

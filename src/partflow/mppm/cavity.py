@@ -16,7 +16,7 @@ import numpy as np
 
 from partflow.mppm.mesh import MIN_CELLS, PressureMesh
 from partflow.mppm.particles import seed_lattice
-from partflow.mppm.solver import Callback, Problem, Settings, State, Stepper, load_state, run
+from partflow.mppm.solver import Callback, Problem, Settings, State, Stepper, run_resumable
 from partflow.mppm.walls import box_wall_particles
 from partflow.validation import check_integer, check_real
 
@@ -72,15 +72,8 @@ def setup(case: CavityCase, settings: Settings) -> tuple[Stepper, State]:
 def run_case(case: CavityCase, settings: Settings, t_end: float, directory: str | Path | None = None, *,
              checkpoint_every: int = 1000, callback: Callback | None = None) -> tuple[Stepper, State]:
     """Run ``case`` to ``t_end``; with ``directory``, checkpoint to ``directory/checkpoint.npz`` and
-    resume from it when it holds the same case and settings (a finished run is just loaded)."""
+    resume from it when it holds the same case and settings (:func:`run_resumable`)."""
     stepper, state = setup(case, settings)
-    checkpoint = None if directory is None else Path(directory) / "checkpoint.npz"
-    if checkpoint is not None and checkpoint.exists():
-        saved, meta = load_state(checkpoint)
-        if meta.get("case") == asdict(case) and meta.get("settings") == asdict(settings):
-            state = saved
-            if state.time >= t_end * (1.0 - 1e-12):
-                return stepper, state
-    run(stepper, state, t_end, checkpoint_path=checkpoint, checkpoint_every=checkpoint_every if checkpoint else 0,
-        meta={"case": asdict(case)}, callback=callback)
+    state = run_resumable(stepper, state, asdict(case), t_end, directory, checkpoint_every=checkpoint_every,
+                          callback=callback)
     return stepper, state

@@ -56,12 +56,14 @@ class ManagementCounts:
 
 def manage_particles(positions: np.ndarray, velocities: np.ndarray, lower: tuple[float, float],
                      upper: tuple[float, float], spacing: float, min_distance: float, max_per_cell: int,
-                     sample: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+                     sample: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray], *,
+                     fillable: Callable[[np.ndarray], np.ndarray] | None = None
                      ) -> tuple[np.ndarray, np.ndarray, ManagementCounts]:
     """Apply the three rules of the module docstring; return new positions, velocities and counts.
 
     ``sample(points, positions, velocities)`` interpolates the velocity at ``points`` from the kept
-    fluid particles (the caller adds the wall particles).
+    fluid particles (the caller adds the wall particles). ``fillable(centres)`` (bool per centre)
+    restricts rule 3 to the cells of the fluid region (a solid step, for instance); default: all.
     """
     h = check_real("spacing", spacing, low=0.0, low_open=True)
     d_min = check_real("min_distance", min_distance, low=0.0, high=h, low_open=True)
@@ -87,11 +89,14 @@ def manage_particles(positions: np.ndarray, velocities: np.ndarray, lower: tuple
     occupied = np.zeros(ncx * ncy, dtype=bool)
     occupied[cell[keep]] = True
     empty = np.flatnonzero(~occupied)
+    centres = np.c_[lower[0] + (empty // ncy + 0.5) * (upper[0] - lower[0]) / ncx,
+                    lower[1] + (empty % ncy + 0.5) * (upper[1] - lower[1]) / ncy]
+    if fillable is not None and empty.size:
+        allowed = np.asarray(fillable(centres), dtype=bool)
+        empty, centres = empty[allowed], centres[allowed]
     new_positions = positions[keep]
     new_velocities = velocities[keep]
     if empty.size:
-        centres = np.c_[lower[0] + (empty // ncy + 0.5) * (upper[0] - lower[0]) / ncx,
-                        lower[1] + (empty % ncy + 0.5) * (upper[1] - lower[1]) / ncy]
         new_positions = np.concatenate([new_positions, centres])
         new_velocities = np.concatenate([new_velocities, sample(centres, positions[keep], velocities[keep])])
     return new_positions, new_velocities, ManagementCounts(close_pairs=close_pairs, crowded=int(crowded.sum()),

@@ -44,12 +44,28 @@ from partflow.operators import Box, build_operators, spatial_order
 from partflow.validation import check_choice, check_real
 
 SCHEMES = ("explicit", "implicit")
-HISTORY_COLUMNS = ("time", "dt", "residual", "flow_rate", "particles", "diffusion_number", "max_speed")
+HISTORY_COLUMNS = ("time", "dt", "residual", "monitor", "particles", "diffusion_number", "max_speed")
+Constraint = Callable[[np.ndarray, float], np.ndarray]
+Outflow = Callable[[np.ndarray], None]
+Fillable = Callable[[np.ndarray], np.ndarray]
+Monitor = Callable[[PressureMesh, np.ndarray], float]
+WallUpdate = Callable[[WallParticles, np.ndarray, np.ndarray], None]
 
 
 @dataclass(frozen=True)
 class Problem:
-    """What a case supplies: the mesh, the wall particles and the wall velocity on closed faces."""
+    """What a case supplies: the mesh, the wall particles and the wall velocity on closed faces.
+
+    Strategies of a through-flow (all optional; the defaults give a closed box):
+    ``constrain(positions, margin)`` moves particles back into the fluid region in place and
+    returns the mask of particles to keep (False: left through an outlet; default: clip into the
+    box, keep all); ``outflow(u_face)`` sets the outflow faces in place after the face
+    interpolation; ``fillable(points)`` says which empty particle cells may receive a particle
+    (default: all); ``monitor(mesh, u_face)`` is the case's scalar recorded every step in the
+    history column ``monitor`` (default: the recirculation flow rate); ``update_walls(walls,
+    u_face, v_face)`` sets the velocities of wall particles that follow the flow (outlet particles)
+    in place from the last projected face field at the start of each step.
+    """
 
     mesh: PressureMesh
     walls: WallParticles
@@ -59,6 +75,11 @@ class Problem:
     spacing: float
     support: float
     velocity_scale: float
+    constrain: Constraint | None = None
+    outflow: Outflow | None = None
+    fillable: Fillable | None = None
+    monitor: Monitor = recirculation_flow_rate
+    update_walls: WallUpdate | None = None
 
     @property
     def influence_radius(self) -> float:
@@ -104,7 +125,11 @@ class Settings:
 
 @dataclass
 class State:
-    """Particles, the last projected face field and pressure, time, and the per-step history."""
+    """Particles, the last projected face field and pressure, time, and the per-step history.
+
+    Particle management totals: ``removed`` (close pairs and crowded cells), ``added`` (holes
+    refilled, the inflow included) and ``left`` (removed at an outlet).
+    """
 
     positions: np.ndarray
     velocities: np.ndarray
@@ -122,6 +147,7 @@ class State:
     history: list[tuple[float, ...]] = field(default_factory=list)
     removed: int = 0
     added: int = 0
+    left: int = 0
 
     def history_array(self) -> np.ndarray:
         return np.asarray(self.history, dtype=float).reshape(-1, len(HISTORY_COLUMNS))
@@ -189,10 +215,21 @@ class Stepper:
                                      np.concatenate([velocities, walls.velocities]),
                                      self.problem.influence_radius, mesh.lower, mesh.upper)
 
+    def constrain(self, positions: np.ndarray, margin: float) -> np.ndarray:
+        """Move ``positions`` back into the fluid region in place (:attr:`Problem.constrain`, default:
+        clip into the box); return the mask of particles to keep."""
+        if self.problem.constrain is not None:
+            return self.problem.constrain(positions, margin)
+        mesh = self.problem.mesh
+        keep_inside(positions, mesh.lower, mesh.upper, margin)
+        return np.ones(positions.shape[0], dtype=bool)
+
     def advance(self, state: State, t_end: float = math.inf) -> None:
         """One projection step (module docstring), in place; the step ends at ``t_end`` at the latest."""
         problem, settings, mesh = self.problem, self.settings, self.problem.mesh
         margin = settings.wall_margin * problem.spacing
+        if problem.update_walls is not None:
+            problem.update_walls(problem.walls, state.u_face, state.v_face)
         started = wallclock.perf_counter()
         laplacian = self.laplacian(state.positions)
         dt = self.time_step(state, laplacian, t_end)
@@ -202,19 +239,27 @@ class Stepper:
             raise SimulationBlowUpError("the intermediate velocity u* is not finite", step=state.step + 1,
                                         time=state.time)
         r_star = state.positions + dt * u_star
-        keep_inside(r_star, mesh.lower, mesh.upper, margin)
+        kept = self.constrain(r_star, margin)
+        left = int(kept.size - kept.sum())
+        if left:
+            r_star, u_star = r_star[kept], u_star[kept]
         walls = problem.walls
         u_face, v_face = face_velocities(mesh, np.concatenate([r_star, walls.positions]),
                                          np.concatenate([u_star, walls.velocities]), problem.influence_radius,
                                          problem.closed_u, problem.closed_v)
+        if problem.outflow is not None:
+            problem.outflow(u_face)
         pressure, u_face, v_face = self.pressure_solver.project(u_face, v_face, dt, settings.rho)
         gradient = pressure_gradient_at(mesh, pressure, r_star)
         velocities = u_star - dt / settings.rho * gradient
         positions = r_star - dt * dt / settings.rho * gradient
-        keep_inside(positions, mesh.lower, mesh.upper, margin)
+        kept = self.constrain(positions, margin)
+        if not kept.all():
+            left += int(kept.size - kept.sum())
+            positions, velocities = positions[kept], velocities[kept]
         positions, velocities, counts = manage_particles(
             positions, velocities, mesh.lower, mesh.upper, problem.spacing, settings.min_distance * problem.spacing,
-            settings.max_per_cell, self.sample)
+            settings.max_per_cell, self.sample, fillable=problem.fillable)
         order = spatial_order(positions, problem.influence_radius, self.box)
         state.positions, state.velocities = positions[order], velocities[order]
         state.u_face, state.v_face, state.pressure = u_face, v_face, pressure
@@ -228,8 +273,9 @@ class Stepper:
             state.reference_u, state.reference_v, state.reference_time = u_face, v_face, state.time
         state.removed += counts.close_pairs + counts.crowded
         state.added += counts.added
+        state.left += left
         speed = float(np.abs(velocities).max()) if np.all(np.isfinite(velocities)) else math.inf
-        state.history.append((state.time, dt, state.residual, recirculation_flow_rate(mesh, u_face),
+        state.history.append((state.time, dt, state.residual, problem.monitor(mesh, u_face),
                               float(positions.shape[0]), diffusion_number(problem.viscosity, dt, problem.spacing),
                               speed))
 
@@ -251,7 +297,7 @@ def check_blowup(state: State, problem: Problem, settings: Settings, checkpoint:
 
 STATE_ARRAYS = ("positions", "velocities", "u_face", "v_face", "pressure", "reference_u", "reference_v")
 STATE_SCALARS = ("time", "step", "reference_time", "residual", "diffusion_seconds", "wall_seconds", "removed",
-                 "added")
+                 "added", "left")
 
 
 def save_state(path: str | Path, state: State, meta: dict[str, object]) -> Path:
@@ -309,3 +355,20 @@ def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float
     if checkpoint_path is not None:
         save_state(checkpoint_path, state, settings_meta)
     return state
+
+
+def run_resumable(stepper: Stepper, state: State, case: dict[str, object], t_end: float,
+                  directory: str | Path | None = None, *, checkpoint_every: int = 1000,
+                  callback: Callback | None = None) -> State:
+    """:func:`run` with checkpoints in ``directory/checkpoint.npz``: a checkpoint there that holds
+    the same ``case`` (a dict of the case parameters) and settings is resumed (a finished run is
+    just loaded); without ``directory`` the run is not checkpointed."""
+    checkpoint = None if directory is None else Path(directory) / "checkpoint.npz"
+    if checkpoint is not None and checkpoint.exists():
+        saved, meta = load_state(checkpoint)
+        if meta.get("case") == case and meta.get("settings") == asdict(stepper.settings):
+            state = saved
+            if state.time >= t_end * (1.0 - 1e-12):
+                return state
+    return run(stepper, state, t_end, checkpoint_path=checkpoint,
+               checkpoint_every=checkpoint_every if checkpoint else 0, meta={"case": case}, callback=callback)

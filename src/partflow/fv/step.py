@@ -1,0 +1,187 @@
+"""Finite-volume reference solver for the backward-facing step (the seed's "Hwang (numerical)" curve,
+slides "Backward facing step flow"), on the geometry of :class:`partflow.mppm.step.StepGeometry`.
+
+The staggered (MAC) projection scheme of :mod:`partflow.fv.cavity` on a mesh with blocked cells:
+second-order central differences in conservative form for convection and diffusion, explicit Euler
+in time,
+
+    u* = u^n + dt [ -div(u u)^n + nu lap(u^n) ],   lap p = (1/dt) div u*,   u^{n+1} = u* - dt grad p,
+
+with the same five-point pressure equation and its sparse factorisation (:class:`PressureSolver`,
+built once). Boundary values:
+
+- faces with one fluid neighbour cell (walls, the step face, the inlet) carry their prescribed
+  normal velocity: zero, or the parabolic inflow on the inlet faces;
+- tangential velocities across a wall (the box walls, the top of the step block, the step face)
+  use ghost values ``u_ghost = -u_inside`` (no-slip at the wall half-way between them); the ghost
+  column beyond the inlet mirrors ``v`` (``v = 0`` at the inlet), beyond the outlet copies it;
+- the outlet faces take the zero-gradient outflow rescaled to the inflow
+  (:func:`partflow.mppm.step.zero_gradient_outflow`), the outflow condition of the MPPM case.
+
+At a steady state ``u^{n+1} = u^n`` the discrete steady equations hold; the outlet faces lag the
+pressure correction of the last interior face by one step (an ``O(dt)`` difference at the outlet only).
+Time step (reported): ``dt = min(cfl h/|u|max, 0.2 h^2/nu, nu/|u|^2max)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from partflow.mppm.mesh import PressureMesh
+from partflow.mppm.pressure import PressureSolver
+from partflow.mppm.step import Separation, StepGeometry, separation_lengths, zero_gradient_outflow
+from partflow.validation import check_integer, check_real
+
+DIFFUSION_NUMBER = 0.2
+
+
+@dataclass
+class FVStepResult:
+    """Final fields and histories (``history`` rows: t, residual, x1/S)."""
+
+    geometry: StepGeometry
+    mesh: PressureMesh
+    reynolds: float
+    u_face: np.ndarray
+    v_face: np.ndarray
+    pressure: np.ndarray
+    time: float
+    steps: int
+    dt: float
+    steady: bool
+    residual: float
+    separation: Separation
+    history: list[tuple[float, float, float]] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class _GhostRules:
+    """Index pairs ``(destination, source)`` of the mirrored values inside solid regions."""
+
+    u_dst: tuple[np.ndarray, np.ndarray]
+    u_src: tuple[np.ndarray, np.ndarray]
+    v_dst: tuple[np.ndarray, np.ndarray]
+    v_src: tuple[np.ndarray, np.ndarray]
+
+
+def _ghost_rules(mesh: PressureMesh) -> _GhostRules:
+    """Solid faces (no fluid cell on either side) next to a non-solid face, as indices into the padded
+    arrays ``u_ext`` ``(nx+1, ny+2)`` (across y) and ``v_ext`` ``(nx+2, ny+1)`` (across x); a solid face
+    between two non-solid ones (a solid one cell thick) mirrors the one below / to the left."""
+    fluid = np.pad(mesh.fluid, 1, constant_values=False)
+    solid_u = ~(fluid[:-1, 1:-1] | fluid[1:, 1:-1])
+    solid_v = ~(fluid[1:-1, :-1] | fluid[1:-1, 1:])
+    pairs = []
+    for solid, axis in ((solid_u, 1), (solid_v, 0)):
+        dst, src = [], []
+        for shift in (1, -1):
+            neighbour = np.roll(solid, -shift, axis=axis)
+            edge = [slice(None)] * 2
+            edge[axis] = -1 if shift == 1 else 0
+            neighbour[tuple(edge)] = True
+            take = solid & ~neighbour
+            i, j = np.nonzero(take)
+            dst.append((i, j))
+            src.append((i + shift * (axis == 0), j + shift * (axis == 1)))
+        di = np.concatenate([d[0] for d in dst]), np.concatenate([d[1] for d in dst])
+        si = np.concatenate([s[0] for s in src]), np.concatenate([s[1] for s in src])
+        pad = (0, 1) if axis == 1 else (1, 0)
+        pairs.append(((di[0] + pad[0], di[1] + pad[1]), (si[0] + pad[0], si[1] + pad[1])))
+    return _GhostRules(u_dst=pairs[0][0], u_src=pairs[0][1], v_dst=pairs[1][0], v_src=pairs[1][1])
+
+
+def _padded(u: np.ndarray, v: np.ndarray, rules: _GhostRules) -> tuple[np.ndarray, np.ndarray]:
+    """``u`` with ghost rows below and above (no-slip walls), ``v`` with ghost columns at the inlet
+    (mirror) and outlet (copy); values in solid regions next to fluid mirrored (module docstring)."""
+    u_ext = np.empty((u.shape[0], u.shape[1] + 2))
+    u_ext[:, 1:-1] = u
+    u_ext[:, 0] = -u[:, 0]
+    u_ext[:, -1] = -u[:, -1]
+    u_ext[rules.u_dst] = -u_ext[rules.u_src]
+    v_ext = np.empty((v.shape[0] + 2, v.shape[1]))
+    v_ext[1:-1] = v
+    v_ext[0] = -v[0]
+    v_ext[-1] = v[-1]
+    v_ext[rules.v_dst] = -v_ext[rules.v_src]
+    return u_ext, v_ext
+
+
+def momentum_rates(u: np.ndarray, v: np.ndarray, h: float, viscosity: float,
+                   rules: _GhostRules) -> tuple[np.ndarray, np.ndarray]:
+    """``-div(u u) + nu lap(u)`` at the interior x-faces ``(nx-1, ny)`` and y-faces ``(nx, ny-1)``."""
+    u_ext, v_ext = _padded(u, v, rules)
+    uv = 0.5 * (u_ext[:, :-1] + u_ext[:, 1:]) * 0.5 * (v_ext[:-1] + v_ext[1:])
+    uc = 0.5 * (u[1:] + u[:-1])
+    vc = 0.5 * (v[:, 1:] + v[:, :-1])
+    conv_u = (uc[1:] ** 2 - uc[:-1] ** 2 + uv[1:-1, 1:] - uv[1:-1, :-1]) / h
+    conv_v = (uv[1:, 1:-1] - uv[:-1, 1:-1] + vc[:, 1:] ** 2 - vc[:, :-1] ** 2) / h
+    lap_u = (u_ext[2:, 1:-1] + u_ext[:-2, 1:-1] + u_ext[1:-1, 2:] + u_ext[1:-1, :-2]
+             - 4.0 * u_ext[1:-1, 1:-1]) / (h * h)
+    lap_v = (v_ext[2:, 1:-1] + v_ext[:-2, 1:-1] + v_ext[1:-1, 2:] + v_ext[1:-1, :-2]
+             - 4.0 * v_ext[1:-1, 1:-1]) / (h * h)
+    return viscosity * lap_u - conv_u, viscosity * lap_v - conv_v
+
+
+def stable_time_step(h: float, viscosity: float, speed_max: float, cfl: float) -> float:
+    """``min(cfl h/|u|, 0.2 h^2/nu, nu/|u|^2)`` (see the module docstring)."""
+    speed = max(speed_max, 1e-12)
+    return min(cfl * h / speed, DIFFUSION_NUMBER * h * h / viscosity, viscosity / (speed * speed))
+
+
+def solve_step_fv(geometry: StepGeometry, reynolds: float, *, t_end: float = 100.0,
+                  steady_tolerance: float = 1e-6, cfl: float = 0.5, history_every: int = 100,
+                  callback: Callable[[float, float, float], None] | None = None) -> FVStepResult:
+    """Run the step from rest until ``max|u^{n+1} - u^n|/dt < steady_tolerance`` or ``t = t_end``.
+
+    ``reynolds = U_b 2h/nu > 0`` (Armaly's definition, ``nu = 2/Re`` with ``h = U_b = 1``);
+    ``callback(t, dt, residual)`` runs every ``history_every`` steps (progress bars).
+    """
+    if not isinstance(geometry, StepGeometry):
+        raise TypeError(f"geometry must be a StepGeometry, got {type(geometry).__name__}")
+    reynolds = check_real("reynolds", reynolds, low=0.0, low_open=True)
+    t_end = check_real("t_end", t_end, low=0.0, low_open=True)
+    steady_tolerance = check_real("steady_tolerance", steady_tolerance, low=0.0, low_open=True)
+    cfl = check_real("cfl", cfl, low=0.0, high=1.0, low_open=True)
+    history_every = check_integer("history_every", history_every, minimum=1)
+    mesh = geometry.mesh()
+    solver = PressureSolver(mesh)
+    rules = _ghost_rules(mesh)
+    open_u, open_v = mesh.open_x_faces(), mesh.open_y_faces()
+    viscosity = 2.0 / reynolds
+    h = mesh.dx
+    u = geometry.inflow_faces(mesh)
+    v = np.zeros((mesh.nx, mesh.ny + 1))
+    zero_gradient_outflow(u, mesh.dy)
+    pressure, u, v = solver.project(u, v, 1.0)
+    t, steps, residual, dt = 0.0, 0, np.inf, 0.0
+    history: list[tuple[float, float, float]] = []
+
+    def record() -> None:
+        history.append((t, residual, separation_lengths(mesh, u, geometry.step_height).x1))
+
+    while t < t_end - 1e-12 and residual >= steady_tolerance:
+        full_step = stable_time_step(h, viscosity, max(1.5, np.abs(u).max(), np.abs(v).max()), cfl)
+        dt = min(full_step, t_end - t)
+        rate_u, rate_v = momentum_rates(u, v, h, viscosity, rules)
+        u_star, v_star = u.copy(), v.copy()
+        u_star[1:-1][open_u[1:-1]] += dt * rate_u[open_u[1:-1]]
+        v_star[:, 1:-1][open_v[:, 1:-1]] += dt * rate_v[open_v[:, 1:-1]]
+        zero_gradient_outflow(u_star, mesh.dy)
+        pressure, u_new, v_new = solver.project(u_star, v_star, dt)
+        if dt == full_step:  # a shortened last step would inflate it (the outflow lags one step)
+            residual = max(np.abs(u_new - u).max(), np.abs(v_new - v).max()) / dt
+        u, v = u_new, v_new
+        t += dt
+        steps += 1
+        if steps % history_every == 0:
+            record()
+            if callback is not None:
+                callback(t, dt, residual)
+    record()
+    return FVStepResult(geometry=geometry, mesh=mesh, reynolds=reynolds, u_face=u, v_face=v, pressure=pressure,
+                        time=t, steps=steps, dt=dt, steady=bool(residual < steady_tolerance),
+                        residual=float(residual), separation=separation_lengths(mesh, u, geometry.step_height),
+                        history=history)

@@ -1,0 +1,144 @@
+"""Backward-facing step: geometry, outflow, separation lengths, MPPM and FV runs, resume, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+
+from partflow.errors import InvalidArgumentError
+from partflow.fv.step import solve_step_fv
+from partflow.mppm.mesh import PressureMesh
+from partflow.mppm.solver import Settings, load_state, run
+from partflow.mppm.step import StepCase, StepGeometry, separation_lengths, setup, zero_gradient_outflow
+
+
+class Killed(Exception):
+    pass
+
+
+def test_geometry_matches_armaly_on_the_mesh():
+    g = StepGeometry(17)
+    assert g.step_cells == 16 and g.step_height == pytest.approx(16 / 17)
+    assert g.height / 1.0 == pytest.approx(1.9412, abs=1e-4)  # Armaly: 1.9423
+    mesh = g.mesh()
+    assert (mesh.nx, mesh.ny) == (22 * 17, 33)
+    assert mesh.blocked.sum() == 34 * 16
+    assert mesh.lower == (-2.0, 0.0) and mesh.upper == pytest.approx((20.0, g.height))
+    # the parabola carries U_b h = 1 (exactly, by Simpson's rule)
+    y = np.linspace(g.step_height, g.height, 3)
+    assert (g.inflow(y)[0], g.inflow(y)[2]) == (0.0, 0.0)
+    assert (1.0 / 6.0) * (g.inflow(y) * [1, 4, 1]).sum() == pytest.approx(1.0)
+
+
+def test_constrain_keeps_particles_out_of_the_step_and_removes_outflow():
+    g = StepGeometry(8)
+    points = np.array([[-1.0, 0.5],   # inside the step, nearer its top -> lifted
+                       [-0.01, 0.2],  # inside, nearer its face -> pushed right
+                       [5.0, -0.1],   # below the floor -> clipped
+                       [25.0, 1.0],   # past the outlet -> removed
+                       [3.0, 1.0]])   # fluid -> untouched
+    keep = g.constrain(points, 0.05)
+    assert keep.tolist() == [True, True, True, False, True]
+    assert points[0] == pytest.approx([-1.0, g.step_height + 0.05])
+    assert points[1] == pytest.approx([0.05, 0.2])
+    assert points[2] == pytest.approx([5.0, 0.05])
+    assert np.all(g.in_fluid(points[keep], 0.049))
+
+
+def test_zero_gradient_outflow_matches_the_inflow():
+    u = np.zeros((6, 4))
+    u[0] = [0.0, 1.0, 2.0, 1.0]
+    u[-2] = [0.1, 0.5, 0.5, 0.1]
+    zero_gradient_outflow(u, 0.25)
+    assert u[-1].sum() == pytest.approx(u[0].sum())
+    assert u[-1] / u[-1].sum() == pytest.approx(u[-2] / u[-2].sum())
+    rest = np.zeros((6, 4))
+    rest[0] = 1.0
+    zero_gradient_outflow(rest, 0.25)
+    assert rest[-1] == pytest.approx(np.ones(4))
+
+
+def test_separation_lengths_from_sign_changes():
+    mesh = PressureMesh(20, 4, lower=(-2.0, 0.0), upper=(8.0, 2.0))
+    x = mesh.x_faces()
+    u = np.ones((21, 4))
+    u[:, 0] = np.where(x > 0, x - 3.0, 1.0)   # negative on (0, 3): x1 = 3
+    u[:, -1] = np.where((x > 4.0) & (x < 6.0), -1.0, 1.0)
+    sep = separation_lengths(mesh, u, step_height=0.5)
+    assert sep.x1 == pytest.approx(6.0)
+    assert sep.x4 == pytest.approx((4.0 + 0.25) / 0.5) and sep.x5 == pytest.approx((6.0 - 0.25) / 0.5)
+    u[:, 0] = -1.0
+    assert math.isnan(separation_lengths(mesh, u, 0.5).x1)
+    with pytest.raises(InvalidArgumentError, match="shape"):
+        separation_lengths(mesh, u[:-1], 0.5)
+
+
+@pytest.mark.parametrize("kwargs", [{"inlet_cells": 1}, {"downstream": 1.0}, {"upstream": -1.0},
+                                    {"upstream": 0.01}])
+def test_bad_geometry(kwargs):
+    with pytest.raises(InvalidArgumentError):
+        StepGeometry(**{"inlet_cells": 8, **kwargs})
+
+
+@pytest.mark.parametrize("kwargs", [{"reynolds": 0.0}, {"reynolds": -5.0}, {"inlet_cells": 3},
+                                    {"reynolds": math.nan}, {"downstream": 0.5}])
+def test_bad_case(kwargs):
+    with pytest.raises(InvalidArgumentError):
+        StepCase(**{"reynolds": 100.0, "inlet_cells": 8, **kwargs})
+
+
+def small(diffusion="sd"):
+    return setup(StepCase(100.0, inlet_cells=6, downstream=6.0), Settings(diffusion=diffusion))
+
+
+@pytest.mark.parametrize("diffusion", ["sd", "ps"])
+def test_mppm_step_short_run(diffusion):
+    stepper, state = small(diffusion)
+    count = state.positions.shape[0]
+    run(stepper, state, 2.0)
+    mesh, geometry = stepper.problem.mesh, StepCase(100.0, inlet_cells=6, downstream=6.0).geometry()
+    assert np.all(np.isfinite(state.velocities))
+    assert np.abs(mesh.divergence(state.u_face, state.v_face)).max() < 1e-10
+    assert state.u_face[-1].sum() == pytest.approx(state.u_face[0].sum(), rel=1e-12)
+    assert np.all(geometry.in_fluid(state.positions, 0.49 * stepper.problem.spacing))
+    assert state.positions.shape[0] <= 2 * mesh.fluid.sum() and state.positions.shape[0] > 0.8 * count
+    history = state.history_array()
+    assert np.isfinite(history[-1, 3]) and history[-1, 3] > 0  # a recirculation behind the step
+    assert state.left > 0 and state.added > 0  # outlet removal and inlet injection happen
+
+
+def test_mppm_step_killed_and_resumed_matches_uninterrupted(tmp_path):
+    stepper, state = small()
+    reference = run(stepper, state, 0.8)
+    stepper, state = small()
+    checkpoint = tmp_path / "checkpoint.npz"
+
+    def kill(current):
+        if current.step == 13:
+            raise Killed
+
+    with pytest.raises(Killed):
+        run(stepper, state, 0.8, checkpoint_path=checkpoint, checkpoint_every=5, callback=kill)
+    resumed, _ = load_state(checkpoint)
+    stepper, _ = small()
+    run(stepper, resumed, 0.8)
+    assert resumed.step == reference.step
+    for name in ("positions", "velocities", "u_face", "v_face", "pressure"):
+        assert np.array_equal(getattr(resumed, name), getattr(reference, name)), name
+
+
+def test_fv_step_conserves_mass_and_separates():
+    result = solve_step_fv(StepGeometry(6, downstream=8.0), 100.0, t_end=8.0)
+    mesh = result.mesh
+    assert np.abs(mesh.divergence(result.u_face, result.v_face)).max() < 1e-10
+    assert result.u_face[-1].sum() == pytest.approx(result.u_face[0].sum(), rel=1e-12)
+    assert np.all(result.u_face[~np.pad(mesh.fluid, ((1, 0), (0, 0))) & ~np.pad(mesh.fluid, ((0, 1), (0, 0)))] == 0)
+    assert 1.0 < result.separation.x1 < 5.0
+    assert result.history[-1][0] == pytest.approx(8.0)
+
+
+@pytest.mark.parametrize("kwargs", [{"reynolds": 0.0}, {"t_end": -1.0}, {"cfl": 2.0}])
+def test_fv_step_bad_arguments(kwargs):
+    arguments = {"reynolds": 100.0, "t_end": 1.0, **kwargs}
+    with pytest.raises(InvalidArgumentError):
+        solve_step_fv(StepGeometry(6), arguments.pop("reynolds"), **arguments)

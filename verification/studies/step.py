@@ -1,0 +1,231 @@
+"""Backward-facing step (seed slides "Backward facing step flow") against Armaly et al. (1983).
+
+Studies: ``step_fv`` (finite-volume reference: mesh refinement and the outlet-length test),
+``step_mppm`` (MPPM with SD and PS: reattachment, particle count, streamlines, the CPU time of the
+diffusion operator beside the seed's table) and ``step_sweep`` (x1/S over Re = 100..400 against
+Armaly's points).
+
+Armaly's points are a third-party digitisation of a figure (see the header of
+``reference_data/armaly1983_bfs_primary_reattachment_digitized.csv``, copied into the report); the
+experiment is 2-D up to about Re = 400 only. MPPM runs checkpoint under ``runs/step/`` and resume
+from there, so a long ``--full`` run may be continued.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+
+import numpy as np
+import pandas as pd
+
+from partflow.mppm.solver import HISTORY_COLUMNS
+from verification.framework import Check, StudyContext, StudyResult, markdown_table, read_reference, register
+from verification.studies.step_common import (
+    DOWNSTREAM,
+    SETUP_FV,
+    SETUP_GEOMETRY,
+    SETUP_MPPM,
+    armaly,
+    armaly_at,
+    fv_run,
+    mppm_run,
+    mppm_separation,
+    plot_history,
+    plot_streamlines,
+    run_root,
+)
+
+BAND = 0.10
+MESH_CHANGE = 0.03
+MONITOR = HISTORY_COLUMNS.index("monitor")
+PARTICLES = HISTORY_COLUMNS.index("particles")
+MPPM_SWEEP = (100, 200, 300, 389)
+
+
+def _relative(value: float, reference: float) -> float:
+    return (value - reference) / reference
+
+
+def _armaly_header() -> str:
+    _, _, header = armaly()
+    return "\n".join(f"> {line}" for line in header)
+
+
+@register("step_fv", report="step")
+def study_fv(ctx: StudyContext) -> StudyResult:
+    """FV reference: x1/S against Armaly on two meshes, mass balance, and two outlet lengths."""
+    meshes = (17, 34) if ctx.full else (9, 17)
+    reynolds = (100, 389) if ctx.full else (100,)
+    root = run_root(ctx)
+    rows, checks = [], []
+    for re in ctx.cases(reynolds, "step FV"):
+        values = {}
+        for n in meshes:
+            result = fv_run(root, n, re)
+            sep = result.separation
+            values[n] = sep.x1
+            inflow, outflow = result.u_face[0].sum(), result.u_face[-1].sum()
+            divergence = float(np.abs(result.mesh.divergence(result.u_face, result.v_face)).max())
+            rows.append({"Re": re, "n_h": n, "cells": int(result.mesh.fluid.sum()), "x1/S": sep.x1,
+                         "Armaly x1/S": armaly_at(re), "rel. diff.": _relative(sep.x1, armaly_at(re)),
+                         "x4/S": sep.x4, "x5/S": sep.x5, "t reached": result.time, "steps": result.steps,
+                         "residual": result.residual})
+            checks.append(Check("step_fv", f"Re {re} n_h {n}: |outflow - inflow| / inflow",
+                                abs(outflow - inflow) / inflow, 0.0, 1e-12,
+                                "the outflow is rescaled to the inflow every step (global mass balance)"))
+            checks.append(Check("step_fv", f"Re {re} n_h {n}: max |div u| of the final field", divergence, 0.0, 1e-9,
+                                "the projection makes every cell's net outflow vanish (splu to round-off)"))
+        finest, coarse = meshes[-1], meshes[-2]
+        checks.append(Check("step_fv", f"Re {re}: |x1/S - Armaly| / Armaly on n_h = {finest}",
+                            abs(_relative(values[finest], armaly_at(re))), 0.0, BAND,
+                            "issue 4 target (10 %) for FV on the finest mesh", target=True))
+        checks.append(Check("step_fv", f"Re {re}: x1/S change n_h {coarse} -> {finest}",
+                            abs(_relative(values[finest], values[coarse])), 0.0, MESH_CHANGE,
+                            "issue 4 target: below 3 % between the two finest meshes", target=True))
+    outlet_n, outlet_re = (17, 389) if ctx.full else (9, 100)
+    short, long = fv_run(root, outlet_n, outlet_re), fv_run(root, outlet_n, outlet_re, downstream=1.5 * DOWNSTREAM)
+    outlet_change = abs(_relative(long.separation.x1, short.separation.x1))
+    checks.append(Check("step_fv", f"outlet length {DOWNSTREAM:g} h -> {1.5 * DOWNSTREAM:g} h: x1/S change "
+                        f"(Re {outlet_re}, n_h {outlet_n})", outlet_change, 0.0, 0.01,
+                        "the outlet must not move the reattachment point (issue 4): a change below 1 %, a third of the "
+                        "3 % mesh-change target, shows the outlet is far enough"))
+    fields = fv_run(root, meshes[-1], reynolds[-1])
+    path = plot_streamlines(ctx, fields.mesh, fields.u_face, fields.v_face,
+                            f"FV, Re = {reynolds[-1]}, n_h = {meshes[-1]}, t = {fields.time:.4g}",
+                            f"step_fv_streamlines_re{reynolds[-1]}_n{meshes[-1]}")
+    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. FV: {SETUP_FV}.\n\n"
+                f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\n"
+                f"Outlet-length test (Re {outlet_re}, n_h {outlet_n}): x1/S = {short.separation.x1:.4f} with L_d = "
+                f"{DOWNSTREAM:g} h and {long.separation.x1:.4f} with L_d = {1.5 * DOWNSTREAM:g} h "
+                f"(change {100 * outlet_change:.2f} %).\n\n![streamlines]({ctx.figure_link(path)})\n\n"
+                f"Reference data:\n\n{_armaly_header()}\n")
+    return StudyResult(name="step_fv", report="step", title="Backward-facing step: finite-volume reference",
+                       markdown=markdown, checks=checks, tables={"fv": pd.DataFrame(rows)},
+                       parameters={"meshes": meshes, "reynolds": reynolds, "downstream": DOWNSTREAM})
+
+
+def _count_drift(history: np.ndarray) -> float:
+    """``(max - min)/mean`` of the particle count over the last quarter of the run."""
+    late = history[history[:, 0] >= 0.75 * history[-1, 0], PARTICLES]
+    return float((late.max() - late.min()) / late.mean())
+
+
+@register("step_mppm", report="step")
+def study_mppm(ctx: StudyContext) -> StudyResult:
+    """MPPM with SD and PS: reattachment length, particle count, streamlines and CPU time."""
+    meshes = (17, 34) if ctx.full else (9,)
+    reynolds = (100, 389) if ctx.full else (100,)
+    t_end = 100.0 if ctx.full else 30.0
+    root = run_root(ctx)
+    rows, checks, parts, cpu = [], [], [], []
+    for re in ctx.cases(reynolds, "step MPPM"):
+        histories = {}
+        values: dict[tuple[str, int], float] = {}
+        for n in meshes:
+            for method in ("sd", "ps"):
+                stepper, state, note = mppm_run(root, re, method, n, t_end)
+                sep = mppm_separation(stepper, state, n)
+                history = state.history_array()
+                values[method, n] = sep.x1
+                fv = fv_run(root, n, re).separation.x1
+                steps_per_s = state.step / state.wall_seconds if state.wall_seconds > 0 else math.nan
+                mean_particles = float(history[:, PARTICLES].mean()) if len(history) else math.nan
+                rows.append({"Re": re, "method": method.upper(), "n_h": n, "x1/S": sep.x1,
+                             "Armaly": armaly_at(re), "rel. diff.": _relative(sep.x1, armaly_at(re)),
+                             "FV same mesh": fv, "x4/S": sep.x4, "x5/S": sep.x5, "t reached": state.time,
+                             "particles (end)": state.positions.shape[0],
+                             "count drift, last 1/4": _count_drift(history) if len(history) else math.nan,
+                             "M particle-steps/s": mean_particles * steps_per_s / 1e6, "note": note})
+                cpu.append({"Re": re, "method": method.upper(), "n_h": n, "t": state.time,
+                            "diffusion CPU s": state.diffusion_seconds, "total run s": state.wall_seconds,
+                            "steps": state.step})
+                histories[f"{method.upper()} n_h {n}"] = history
+                checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n} reached t_end", state.time / t_end,
+                                    1.0 - 1e-9, 1.0 + 1e-9, "issue 4: no blow-up over the run"))
+                checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n}: particle-count drift, last 1/4",
+                                    _count_drift(history), 0.0, 0.05,
+                                    "inflow injection and outlet removal must keep the count bounded: once the cloud "
+                                    "is in equilibrium it varies by a few per cent (issue 4)"))
+                if n == meshes[-1]:
+                    path = plot_streamlines(ctx, stepper.problem.mesh, state.u_face, state.v_face,
+                                            f"MPPM {method.upper()}, Re = {re}, n_h = {n}, t = {state.time:.4g}",
+                                            f"step_mppm_fields_re{re}_{method}_n{n}", positions=state.positions)
+                    parts.append(f"Re = {re}, {method.upper()}, n_h = {n}: ![fields]({ctx.figure_link(path)})\n")
+        finest = meshes[-1]
+        checks.append(Check("step_mppm", f"SD Re {re}: |x1/S - Armaly| / Armaly on n_h = {finest}",
+                            abs(_relative(values["sd", finest], armaly_at(re))), 0.0, BAND,
+                            "issue 4 target (10 %) for SD on the finest mesh", target=True))
+        if len(meshes) >= 2:
+            checks.append(Check("step_mppm", f"SD Re {re}: x1/S change n_h {meshes[-2]} -> {finest}",
+                                abs(_relative(values["sd", finest], values["sd", meshes[-2]])), 0.0, MESH_CHANGE,
+                                "issue 4 target: below 3 % between the two finest meshes", target=True))
+        x1_plot = plot_history(ctx, histories, f"step_x1_history_re{re}", MONITOR, "x1/S")
+        count_plot = plot_history(ctx, histories, f"step_particles_history_re{re}", PARTICLES, "particles")
+        parts.append(f"**Re = {re}** x1/S history: ![x1]({ctx.figure_link(x1_plot)}) particle count: "
+                     f"![count]({ctx.figure_link(count_plot)})\n")
+    cpu_frame = pd.DataFrame(cpu)
+    seed, _ = read_reference("cpu_time_diffusion.csv")
+    if ctx.full:
+        worst = cpu_frame[(cpu_frame.Re == 389) & (cpu_frame.method == "SD") & (cpu_frame.n_h == meshes[-1])]
+        checks.append(Check("step_mppm", f"SD Re 389 n_h {meshes[-1]} to t = 100: total run minutes",
+                            float(worst["total run s"].iloc[0]) / 60.0, 0.0, 45.0,
+                            "issue 4 target: under 45 minutes on this 2-core machine", target=True))
+    machine = f"{platform.machine()}, {os.cpu_count()} cores, NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS')}"
+    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; end time t = {t_end:g}. x1 from the "
+                f"projected face field (first row of x-faces). FV column: the FV reference on the same mesh.\n\n"
+                f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\n"
+                f"CPU time (this machine: {machine}; resumed runs add up their parts):\n\n"
+                f"{markdown_table(cpu_frame, '{:.4g}')}\n\nThe seed's table (its machine, t = 100):\n\n"
+                f"{markdown_table(seed[seed['case'] != 'cavity'], '{:.4g}')}\n\n"
+                + "\n".join(parts))
+    return StudyResult(name="step_mppm", report="step", title="Backward-facing step: MPPM with SD and PS",
+                       markdown=markdown, checks=checks, tables={"mppm": pd.DataFrame(rows), "cpu": cpu_frame},
+                       parameters={"meshes": meshes, "reynolds": reynolds, "t_end": t_end})
+
+
+@register("step_sweep", report="step")
+def study_sweep(ctx: StudyContext) -> StudyResult:
+    """x1/S over Re with FV (and MPPM SD in --full) against Armaly's digitised points."""
+    import matplotlib.pyplot as plt
+
+    n = 17 if ctx.full else 9
+    reynolds = (100, 150, 200, 250, 300, 350, 389, 400) if ctx.full else (100, 200)
+    root = run_root(ctx)
+    rows, checks = [], []
+    for re in ctx.cases(reynolds, "step sweep"):
+        result = fv_run(root, n, re)
+        row = {"Re": re, "FV x1/S": result.separation.x1, "Armaly": armaly_at(re),
+               "FV rel. diff.": _relative(result.separation.x1, armaly_at(re)), "FV x4/S": result.separation.x4,
+               "FV x5/S": result.separation.x5}
+        if ctx.full and re in MPPM_SWEEP:
+            stepper, state, note = mppm_run(root, re, "sd", n, 100.0)
+            row["MPPM SD x1/S"] = mppm_separation(stepper, state, n).x1
+            row["note"] = note
+        rows.append(row)
+    frame = pd.DataFrame(rows)
+    slope = np.polyfit(frame["Re"], frame["FV x1/S"], 1)[0]
+    checks.append(Check("step_sweep", f"FV d(x1/S)/dRe, n_h {n}", slope, 0.01, 0.03,
+                        "Armaly's points rise by 0.020 per unit Re over 100..400 (laminar 2-D regime: x1 grows "
+                        "about linearly with Re); a slope outside [0.01, 0.03] means the wrong physics"))
+    res, x1, _ = armaly()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(res, x1, "ko", label="Armaly et al. (1983), digitised")
+    ax.plot(frame["Re"], frame["FV x1/S"], "s-", label=f"FV n_h = {n}")
+    if "MPPM SD x1/S" in frame:
+        ax.plot(frame["Re"], frame["MPPM SD x1/S"], "^-", label=f"MPPM SD n_h = {n}")
+    ax.set_xlim(0, 450)
+    ax.set_ylim(0, 12)
+    ax.set_xlabel("Re = U_b 2h / nu")
+    ax.set_ylabel("x1 / S")
+    ax.legend()
+    fig.tight_layout()
+    path = ctx.figure_dir / "step_sweep.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    markdown = (f"FV (and in --full MPPM SD, t = 100) on n_h = {n}; {SETUP_GEOMETRY}.\n\n"
+                f"{markdown_table(frame, '{:.4g}')}\n\n![sweep]({ctx.figure_link(path)})\n")
+    return StudyResult(name="step_sweep", report="step", title="Backward-facing step: reattachment over Re",
+                       markdown=markdown, checks=checks, tables={"sweep": frame},
+                       parameters={"mesh": n, "reynolds": reynolds})

@@ -1,0 +1,149 @@
+"""Shared pieces of the backward-facing-step studies: Armaly's data, run drivers and plots.
+
+See ``verification.studies.step`` for the studies and their set-up.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from partflow.errors import SimulationBlowUpError  # noqa: E402
+from partflow.fv.step import FVStepResult, solve_step_fv  # noqa: E402
+from partflow.io import load_checkpoint, save_checkpoint  # noqa: E402
+from partflow.mppm.diagnostics import face_velocity_at  # noqa: E402
+from partflow.mppm.solver import Settings, State, Stepper, load_state  # noqa: E402
+from partflow.mppm.step import StepCase, StepGeometry, run_case, separation_lengths, setup  # noqa: E402
+from verification.framework import StudyContext, read_reference  # noqa: E402
+
+UPSTREAM = 2.0
+DOWNSTREAM = 20.0
+FV_TOLERANCE = 1e-5
+SETUP_GEOMETRY = (f"inlet channel of height h = 1 and length {UPSTREAM:g} h, step height S = n_s/n_h h with "
+                  "n_s = round(0.9423 n_h) (S/h = 0.941 on n_h = 17 and 34, 0.889 on n_h = 9), channel of length "
+                  f"{DOWNSTREAM:g} h behind the step; square pressure cells of side h/n_h; parabolic inflow with "
+                  "U_b = 1, Re = U_b 2h/nu (Armaly's), no-slip walls, zero-gradient outflow rescaled to the inflow; "
+                  "start from rest")
+SETUP_MPPM = ("1 fluid particle per pressure cell on a regular lattice (no jitter), one layer of wall particles on "
+              "every wall, inlet particles with the inflow and outlet particles with the last outflow; re = 3.1 h_p; "
+              "dt = 0.5 h_p / max(1.5, max|u|); semi-implicit diffusion; particles kept >= 0.5 h_p from walls and from "
+              "each other, at most 2 per lattice cell, empty lattice cells of the fluid refilled (this injects the "
+              "inflow), particles within 0.5 h_p of the outlet removed")
+SETUP_FV = ("staggered MAC mesh with the step's cells blocked, central differences, explicit Euler + projection "
+            f"(sparse LU once), dt = min(0.5 h/|u|, 0.2 h^2/nu, nu/|u|^2), to max|du/dt| < {FV_TOLERANCE:g} or t_end")
+
+
+def armaly() -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Armaly et al. (1983) digitised ``(Re, x1/S, header)``."""
+    frame, header = read_reference("armaly1983_bfs_primary_reattachment_digitized.csv")
+    return frame["Re"].to_numpy(float), frame["x1_over_S"].to_numpy(float), header
+
+
+def armaly_at(re: float) -> float:
+    """Armaly's x1/S at ``re`` (linear between the digitised points)."""
+    res, x1, _ = armaly()
+    return float(np.interp(re, res, x1))
+
+
+def geometry(n: int, downstream: float = DOWNSTREAM) -> StepGeometry:
+    return StepGeometry(n, upstream=UPSTREAM, downstream=downstream)
+
+
+@functools.cache
+def fv_run(root: str, n: int, re: float, downstream: float = DOWNSTREAM, t_end: float = 100.0) -> FVStepResult:
+    """The FV reference run, kept in ``root/fv_*.npz`` (a long run is computed once per checkout)."""
+    path = Path(root) / f"fv_re{re:g}_n{n}_ld{downstream:g}_t{t_end:g}_tol{FV_TOLERANCE:g}.npz"
+    if path.exists():
+        arrays, meta = load_checkpoint(path)
+        mesh = geometry(n, downstream).mesh()
+        return FVStepResult(geometry=geometry(n, downstream), mesh=mesh, reynolds=float(re),
+                            u_face=arrays["u_face"], v_face=arrays["v_face"], pressure=arrays["pressure"],
+                            separation=separation_lengths(mesh, arrays["u_face"], geometry(n, downstream).step_height),
+                            history=[tuple(row) for row in arrays["history"].tolist()], **meta)
+    result = solve_step_fv(geometry(n, downstream), float(re), t_end=t_end, steady_tolerance=FV_TOLERANCE)
+    save_checkpoint(path, {"u_face": result.u_face, "v_face": result.v_face, "pressure": result.pressure,
+                           "history": np.asarray(result.history, dtype=float)},
+                    {"time": result.time, "steps": result.steps, "dt": result.dt, "steady": result.steady,
+                     "residual": result.residual})
+    return result
+
+
+def run_root(ctx: StudyContext) -> str:
+    return str(ctx.out_dir.resolve().parent / "runs" / "step")
+
+
+def run_tag(re: float, method: str, n: int, t_end: float, downstream: float = DOWNSTREAM) -> str:
+    return f"re{re:g}_{method}_n{n}_ld{downstream:g}_t{t_end:g}"
+
+
+@functools.cache
+def mppm_run(root: str, re: float, method: str, n: int, t_end: float,
+             downstream: float = DOWNSTREAM) -> tuple[Stepper, State, str]:
+    """Run (or resume, or load) one MPPM step; returns the stepper, the state and a failure note."""
+    case = StepCase(float(re), inlet_cells=n, upstream=UPSTREAM, downstream=downstream)
+    settings = Settings(diffusion=method)
+    try:
+        stepper, state = run_case(case, settings, t_end, Path(root) / run_tag(re, method, n, t_end, downstream),
+                                  checkpoint_every=500)
+        return stepper, state, ""
+    except SimulationBlowUpError as error:
+        stepper, state = setup(case, settings)
+        if error.checkpoint is not None:
+            state, _ = load_state(error.checkpoint)
+        return stepper, state, (f"blew up at step {error.step}, t = {error.time:.4g} "
+                                f"(last checkpoint t = {state.time:.4g})")
+
+
+def mppm_separation(stepper: Stepper, state: State, n: int, downstream: float = DOWNSTREAM):
+    return separation_lengths(stepper.problem.mesh, state.u_face, geometry(n, downstream).step_height)
+
+
+def plot_streamlines(ctx: StudyContext, mesh, u_face: np.ndarray, v_face: np.ndarray, title: str, name: str,
+                     positions: np.ndarray | None = None, x_max: float = 12.0) -> Path:
+    """Streamlines of the face field (and the particles, when given) over ``x < x_max``."""
+    xs = np.linspace(mesh.lower[0], min(mesh.upper[0], x_max), 400)
+    ys = np.linspace(0.0, mesh.upper[1], 60)
+    gx, gy = np.meshgrid(xs, ys)
+    u, v = face_velocity_at(mesh, u_face, v_face, np.c_[gx.ravel(), gy.ravel()])
+    fluid = ~((gx < 0.0) & (gy < mesh.upper[1] - 1.0))
+    u = np.where(fluid.ravel(), u, np.nan).reshape(gx.shape)
+    v = np.where(fluid.ravel(), v, np.nan).reshape(gx.shape)
+    fig, ax = plt.subplots(figsize=(11, 2.6 if positions is None else 4.6), nrows=1 if positions is None else 2,
+                           squeeze=False)
+    ax[0, 0].streamplot(xs, ys, u, v, density=(4.0, 1.2), linewidth=0.5, arrowsize=0.5, broken_streamlines=False)
+    ax[0, 0].set_title(title, fontsize=9)
+    if positions is not None:
+        keep = positions[:, 0] < x_max
+        ax[1, 0].scatter(positions[keep, 0], positions[keep, 1], s=0.3, c="k")
+        ax[1, 0].set_title("particles", fontsize=9)
+    for a in ax[:, 0]:
+        a.fill_between([mesh.lower[0], 0.0], 0.0, mesh.upper[1] - 1.0, color="0.6")
+        a.set_xlim(mesh.lower[0], min(mesh.upper[0], x_max))
+        a.set_ylim(0.0, mesh.upper[1])
+        a.set_aspect("equal")
+    fig.tight_layout()
+    path = ctx.figure_dir / f"{name}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_history(ctx: StudyContext, histories: dict[str, np.ndarray], name: str, column: int, label: str) -> Path:
+    """One column of MPPM histories (``HISTORY_COLUMNS``) against time."""
+    fig, ax = plt.subplots(figsize=(6.4, 3.2))
+    for key, history in histories.items():
+        ax.plot(history[:, 0], history[:, column], lw=0.8, label=key)
+    ax.set_xlabel("t")
+    ax.set_ylabel(label)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = ctx.figure_dir / f"{name}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
