@@ -5,11 +5,7 @@ import pytest
 
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.mppm.cavity import CavityCase, setup
-from partflow.mppm.solver import Settings, load_state, run
-
-
-class Killed(Exception):
-    pass
+from partflow.mppm.solver import Settings, run
 
 
 def small(diffusion="sd", reynolds=100.0, **settings):
@@ -29,27 +25,8 @@ def test_short_run_is_finite_and_divergence_free(diffusion):
     assert state.history_array()[-1, 3] > 0  # the lid drives a return flow
 
 
-def test_killed_and_resumed_run_matches_uninterrupted_run(tmp_path):
-    stepper, state = small()
-    reference = run(stepper, state, 1.2)
-
-    stepper, state = small()
-    checkpoint = tmp_path / "checkpoint.npz"
-
-    def kill(current):
-        if current.step == 13:
-            raise Killed
-
-    with pytest.raises(Killed):
-        run(stepper, state, 1.2, checkpoint_path=checkpoint, checkpoint_every=5, callback=kill)
-    resumed, _ = load_state(checkpoint)
-    assert resumed.step == 10
-    stepper, _ = small()
-    run(stepper, resumed, 1.2)
-    assert resumed.step == reference.step
-    for name in ("positions", "velocities", "u_face", "v_face", "pressure"):
-        assert np.array_equal(getattr(resumed, name), getattr(reference, name)), name
-    assert resumed.time == reference.time
+def test_killed_and_resumed_run_matches_uninterrupted_run(tmp_path, resume_matches_uninterrupted):
+    resume_matches_uninterrupted(small, 1.2, tmp_path / "checkpoint.npz")
 
 
 def test_blow_up_names_step_time_and_keeps_checkpoint(tmp_path):

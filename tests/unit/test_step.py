@@ -8,12 +8,8 @@ import pytest
 from partflow.errors import InvalidArgumentError
 from partflow.fv.step import solve_step_fv
 from partflow.mppm.mesh import PressureMesh
-from partflow.mppm.solver import Settings, load_state, run
+from partflow.mppm.solver import Settings, run
 from partflow.mppm.step import StepCase, StepGeometry, separation_lengths, setup, zero_gradient_outflow
-
-
-class Killed(Exception):
-    pass
 
 
 def test_geometry_matches_armaly_on_the_mesh():
@@ -107,24 +103,8 @@ def test_mppm_step_short_run(diffusion):
     assert state.left > 0 and state.added > 0  # outlet removal and inlet injection happen
 
 
-def test_mppm_step_killed_and_resumed_matches_uninterrupted(tmp_path):
-    stepper, state = small()
-    reference = run(stepper, state, 0.8)
-    stepper, state = small()
-    checkpoint = tmp_path / "checkpoint.npz"
-
-    def kill(current):
-        if current.step == 13:
-            raise Killed
-
-    with pytest.raises(Killed):
-        run(stepper, state, 0.8, checkpoint_path=checkpoint, checkpoint_every=5, callback=kill)
-    resumed, _ = load_state(checkpoint)
-    stepper, _ = small()
-    run(stepper, resumed, 0.8)
-    assert resumed.step == reference.step
-    for name in ("positions", "velocities", "u_face", "v_face", "pressure"):
-        assert np.array_equal(getattr(resumed, name), getattr(reference, name)), name
+def test_mppm_step_killed_and_resumed_matches_uninterrupted(tmp_path, resume_matches_uninterrupted):
+    resume_matches_uninterrupted(small, 0.8, tmp_path / "checkpoint.npz")
 
 
 def test_fv_step_conserves_mass_and_separates():

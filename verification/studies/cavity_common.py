@@ -15,7 +15,6 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from partflow.errors import SimulationBlowUpError  # noqa: E402
 from partflow.fv.cavity import FVCavityResult, solve_cavity_fv  # noqa: E402
 from partflow.mppm.cavity import CavityCase, run_case, setup  # noqa: E402
 from partflow.mppm.diagnostics import (  # noqa: E402
@@ -24,11 +23,12 @@ from partflow.mppm.diagnostics import (  # noqa: E402
     profile_deviation,
     stream_function,
 )
-from partflow.mppm.solver import Settings, State, Stepper, load_state  # noqa: E402
+from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
 from verification.framework import (  # noqa: E402
     StudyContext,
     read_reference,
 )
+from verification.studies.common import run_or_last_checkpoint  # noqa: E402
 
 REYNOLDS = (100, 400, 1000)
 FV_TOLERANCE = 1e-6
@@ -106,15 +106,8 @@ def mppm_run(root: str, re: int, method: str, n: int, t_end: float, particles_pe
         diffusion=method, scheme=scheme, min_distance=0.25, wall_margin=0.25, max_per_cell=3)
     tag = f"re{re}_{method}_n{n}_ppc{particles_per_cell}_t{t_end:g}" + ("" if safeguard else "_nosafeguard") + (
         "" if scheme == "implicit" else f"_{scheme}")
-    try:
-        stepper, state = run_case(case, settings, t_end, Path(root) / tag, checkpoint_every=500)
-        return stepper, state, ""
-    except SimulationBlowUpError as error:
-        stepper, state = setup(case, settings)
-        if error.checkpoint is not None:
-            state, _ = load_state(error.checkpoint)
-        return stepper, state, (f"blew up at step {error.step}, t = {error.time:.4g} "
-                                f"(last checkpoint t = {state.time:.4g})")
+    return run_or_last_checkpoint(lambda: run_case(case, settings, t_end, Path(root) / tag, checkpoint_every=500),
+                                  lambda: setup(case, settings))
 
 
 def run_root(ctx: StudyContext) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
@@ -12,6 +13,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from partflow.convergence import observed_order, pairwise_orders  # noqa: E402
+from partflow.errors import SimulationBlowUpError  # noqa: E402
+from partflow.mppm.solver import State, Stepper, load_state  # noqa: E402
 
 
 def relative_l2(approx: np.ndarray, exact: np.ndarray) -> float:
@@ -65,3 +68,18 @@ def loglog_plot(path: Path, x: np.ndarray, series: dict[str, np.ndarray], *, xla
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def run_or_last_checkpoint(run: Callable[[], tuple[Stepper, State]], setup: Callable[[], tuple[Stepper, State]]
+                           ) -> tuple[Stepper, State, str]:
+    """``run()`` an MPPM case; on a blow-up return the last checkpoint (or the initial state from
+    ``setup()``) with a note naming the step and time, so a study can report the failure."""
+    try:
+        stepper, state = run()
+        return stepper, state, ""
+    except SimulationBlowUpError as error:
+        stepper, state = setup()
+        if error.checkpoint is not None:
+            state, _ = load_state(error.checkpoint)
+        return stepper, state, (f"blew up at step {error.step}, t = {error.time:.4g} "
+                                f"(last checkpoint t = {state.time:.4g})")

@@ -14,13 +14,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from partflow.errors import SimulationBlowUpError  # noqa: E402
 from partflow.fv.step import FVStepResult, solve_step_fv  # noqa: E402
 from partflow.io import load_checkpoint, save_checkpoint  # noqa: E402
 from partflow.mppm.diagnostics import face_velocity_at  # noqa: E402
-from partflow.mppm.solver import Settings, State, Stepper, load_state  # noqa: E402
+from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
 from partflow.mppm.step import StepCase, StepGeometry, run_case, separation_lengths, setup  # noqa: E402
 from verification.framework import StudyContext, read_reference  # noqa: E402
+from verification.studies.common import run_or_last_checkpoint  # noqa: E402
 
 UPSTREAM = 2.0
 DOWNSTREAM = 20.0
@@ -88,16 +88,9 @@ def mppm_run(root: str, re: float, method: str, n: int, t_end: float,
     """Run (or resume, or load) one MPPM step; returns the stepper, the state and a failure note."""
     case = StepCase(float(re), inlet_cells=n, upstream=UPSTREAM, downstream=downstream)
     settings = Settings(diffusion=method)
-    try:
-        stepper, state = run_case(case, settings, t_end, Path(root) / run_tag(re, method, n, t_end, downstream),
-                                  checkpoint_every=500)
-        return stepper, state, ""
-    except SimulationBlowUpError as error:
-        stepper, state = setup(case, settings)
-        if error.checkpoint is not None:
-            state, _ = load_state(error.checkpoint)
-        return stepper, state, (f"blew up at step {error.step}, t = {error.time:.4g} "
-                                f"(last checkpoint t = {state.time:.4g})")
+    directory = Path(root) / run_tag(re, method, n, t_end, downstream)
+    return run_or_last_checkpoint(lambda: run_case(case, settings, t_end, directory, checkpoint_every=500),
+                                  lambda: setup(case, settings))
 
 
 def mppm_separation(stepper: Stepper, state: State, n: int, downstream: float = DOWNSTREAM):

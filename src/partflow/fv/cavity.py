@@ -11,41 +11,25 @@ No-slip walls and the lid ``u = 1`` at ``y = 1`` enter through ghost values
 (``u_ghost = 2 u_wall - u_inside``). At steady state ``u^{n+1} = u^n`` and the discrete
 steady Navier-Stokes equations hold exactly, independently of ``dt``.
 
-Time step (reported): ``dt = min(cfl h / |u|max, D h^2 Re, Re^-1 / |u|^2max)`` with ``D = 0.2``,
-the explicit diffusion limit (``D <= 1/4``) and the central-convection limit of explicit Euler
-(``dt |u|^2 <= 2 nu``, taken with a factor 1/2).
+Time step (reported): :func:`partflow.fv.mac.stable_time_step` with ``nu = 1/Re``,
+``dt = min(cfl h / |u|max, 0.2 h^2 Re, Re^-1 / |u|^2max)``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import numpy as np
 
+from partflow.fv.mac import MACResult, central_momentum_rates, stable_time_step
 from partflow.mppm.diagnostics import recirculation_flow_rate
 from partflow.mppm.mesh import PressureMesh
 from partflow.mppm.pressure import PressureSolver
 from partflow.validation import check_integer, check_real
 
-DIFFUSION_NUMBER = 0.2
 
-
-@dataclass
-class FVCavityResult:
+class FVCavityResult(MACResult):
     """Final face velocities, pressure and the run's histories (``history`` rows: t, residual, Q)."""
-
-    mesh: PressureMesh
-    reynolds: float
-    u_face: np.ndarray
-    v_face: np.ndarray
-    pressure: np.ndarray
-    time: float
-    steps: int
-    dt: float
-    steady: bool
-    residual: float
-    history: list[tuple[float, float, float]] = field(default_factory=list)
 
 
 def _extend(u: np.ndarray, v: np.ndarray, lid: float) -> tuple[np.ndarray, np.ndarray]:
@@ -65,24 +49,7 @@ def momentum_rates(u: np.ndarray, v: np.ndarray, h: float, reynolds: float,
                    lid: float) -> tuple[np.ndarray, np.ndarray]:
     """``-div(u u) + lap(u)/Re`` at interior u-faces ``(n-1, n)`` and v-faces ``(n, n-1)``."""
     u_ext, v_ext = _extend(u, v, lid)
-    u_corner = 0.5 * (u_ext[:, :-1] + u_ext[:, 1:])
-    v_corner = 0.5 * (v_ext[:-1] + v_ext[1:])
-    uv = u_corner * v_corner
-    uc = 0.5 * (u[1:] + u[:-1])
-    vc = 0.5 * (v[:, 1:] + v[:, :-1])
-    conv_u = (uc[1:] ** 2 - uc[:-1] ** 2 + uv[1:-1, 1:] - uv[1:-1, :-1]) / h
-    conv_v = (uv[1:, 1:-1] - uv[:-1, 1:-1] + vc[:, 1:] ** 2 - vc[:, :-1] ** 2) / h
-    lap_u = (u_ext[2:, 1:-1] + u_ext[:-2, 1:-1] + u_ext[1:-1, 2:] + u_ext[1:-1, :-2]
-             - 4.0 * u_ext[1:-1, 1:-1]) / (h * h)
-    lap_v = (v_ext[2:, 1:-1] + v_ext[:-2, 1:-1] + v_ext[1:-1, 2:] + v_ext[1:-1, :-2]
-             - 4.0 * v_ext[1:-1, 1:-1]) / (h * h)
-    return lap_u / reynolds - conv_u, lap_v / reynolds - conv_v
-
-
-def stable_time_step(h: float, reynolds: float, speed_max: float, cfl: float) -> float:
-    """``min(cfl h/|u|, D h^2 Re, 1/(Re |u|^2))`` (see the module docstring)."""
-    speed = max(speed_max, 1e-12)
-    return min(cfl * h / speed, DIFFUSION_NUMBER * h * h * reynolds, 1.0 / (reynolds * speed * speed))
+    return central_momentum_rates(u, v, u_ext, v_ext, h, 1.0 / reynolds)
 
 
 def solve_cavity_fv(n: int, reynolds: float, *, t_end: float = 100.0, steady_tolerance: float = 1e-6,
@@ -106,11 +73,11 @@ def solve_cavity_fv(n: int, reynolds: float, *, t_end: float = 100.0, steady_tol
     u = np.zeros((n + 1, n))
     v = np.zeros((n, n + 1))
     pressure = np.zeros((n, n))
-    dt = stable_time_step(h, reynolds, lid, cfl)
+    dt = stable_time_step(h, 1.0 / reynolds, lid, cfl)
     t, steps, residual = 0.0, 0, np.inf
     history: list[tuple[float, float, float]] = []
     while t < t_end - 1e-12 and residual >= steady_tolerance:
-        dt = min(stable_time_step(h, reynolds, max(lid, np.abs(u).max(), np.abs(v).max()), cfl), t_end - t)
+        dt = min(stable_time_step(h, 1.0 / reynolds, max(lid, np.abs(u).max(), np.abs(v).max()), cfl), t_end - t)
         rate_u, rate_v = momentum_rates(u, v, h, reynolds, lid)
         u_star, v_star = u.copy(), v.copy()
         u_star[1:-1] += dt * rate_u

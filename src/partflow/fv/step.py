@@ -20,41 +20,30 @@ built once). Boundary values:
 
 At a steady state ``u^{n+1} = u^n`` the discrete steady equations hold; the outlet faces lag the
 pressure correction of the last interior face by one step (an ``O(dt)`` difference at the outlet only).
-Time step (reported): ``dt = min(cfl h/|u|max, 0.2 h^2/nu, nu/|u|^2max)``.
+Time step (reported): :func:`partflow.fv.mac.stable_time_step`, ``dt = min(cfl h/|u|max, 0.2 h^2/nu,
+nu/|u|^2max)``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from partflow.fv.mac import MACResult, central_momentum_rates, stable_time_step
 from partflow.mppm.mesh import PressureMesh
 from partflow.mppm.pressure import PressureSolver
 from partflow.mppm.step import Separation, StepGeometry, separation_lengths, zero_gradient_outflow
 from partflow.validation import check_integer, check_real
 
-DIFFUSION_NUMBER = 0.2
-
 
 @dataclass
-class FVStepResult:
-    """Final fields and histories (``history`` rows: t, residual, x1/S)."""
+class FVStepResult(MACResult):
+    """A :class:`MACResult` (``history`` rows: t, residual, x1/S) with the geometry and separation lengths."""
 
-    geometry: StepGeometry
-    mesh: PressureMesh
-    reynolds: float
-    u_face: np.ndarray
-    v_face: np.ndarray
-    pressure: np.ndarray
-    time: float
-    steps: int
-    dt: float
-    steady: bool
-    residual: float
-    separation: Separation
-    history: list[tuple[float, float, float]] = field(default_factory=list)
+    geometry: StepGeometry | None = None
+    separation: Separation | None = None
 
 
 @dataclass(frozen=True)
@@ -113,22 +102,7 @@ def momentum_rates(u: np.ndarray, v: np.ndarray, h: float, viscosity: float,
                    rules: _GhostRules) -> tuple[np.ndarray, np.ndarray]:
     """``-div(u u) + nu lap(u)`` at the interior x-faces ``(nx-1, ny)`` and y-faces ``(nx, ny-1)``."""
     u_ext, v_ext = _padded(u, v, rules)
-    uv = 0.5 * (u_ext[:, :-1] + u_ext[:, 1:]) * 0.5 * (v_ext[:-1] + v_ext[1:])
-    uc = 0.5 * (u[1:] + u[:-1])
-    vc = 0.5 * (v[:, 1:] + v[:, :-1])
-    conv_u = (uc[1:] ** 2 - uc[:-1] ** 2 + uv[1:-1, 1:] - uv[1:-1, :-1]) / h
-    conv_v = (uv[1:, 1:-1] - uv[:-1, 1:-1] + vc[:, 1:] ** 2 - vc[:, :-1] ** 2) / h
-    lap_u = (u_ext[2:, 1:-1] + u_ext[:-2, 1:-1] + u_ext[1:-1, 2:] + u_ext[1:-1, :-2]
-             - 4.0 * u_ext[1:-1, 1:-1]) / (h * h)
-    lap_v = (v_ext[2:, 1:-1] + v_ext[:-2, 1:-1] + v_ext[1:-1, 2:] + v_ext[1:-1, :-2]
-             - 4.0 * v_ext[1:-1, 1:-1]) / (h * h)
-    return viscosity * lap_u - conv_u, viscosity * lap_v - conv_v
-
-
-def stable_time_step(h: float, viscosity: float, speed_max: float, cfl: float) -> float:
-    """``min(cfl h/|u|, 0.2 h^2/nu, nu/|u|^2)`` (see the module docstring)."""
-    speed = max(speed_max, 1e-12)
-    return min(cfl * h / speed, DIFFUSION_NUMBER * h * h / viscosity, viscosity / (speed * speed))
+    return central_momentum_rates(u, v, u_ext, v_ext, h, viscosity)
 
 
 def solve_step_fv(geometry: StepGeometry, reynolds: float, *, t_end: float = 100.0,
