@@ -42,6 +42,10 @@ MESH_CHANGE = 0.03
 MONITOR = HISTORY_COLUMNS.index("monitor")
 PARTICLES = HISTORY_COLUMNS.index("particles")
 MPPM_SWEEP = (100, 200, 300, 389)
+MPPM_QUICK = {9: ("sd", "ps")}
+MPPM_FULL = {17: ("sd", "ps"), 34: ("sd",)}
+PS_NOTE = (" (PS is not run on n_h = 34: each such run to t = 100 takes about an hour of this shared 2-core machine, "
+           "and PS is compared with SD on n_h = 17)")
 
 
 def _relative(value: float, reference: float) -> float:
@@ -115,7 +119,8 @@ def _count_drift(history: np.ndarray) -> float:
 @register("step_mppm", report="step")
 def study_mppm(ctx: StudyContext) -> StudyResult:
     """MPPM with SD and PS: reattachment length, particle count, streamlines and CPU time."""
-    meshes = (17, 34) if ctx.full else (9,)
+    plan = MPPM_FULL if ctx.full else MPPM_QUICK
+    meshes = tuple(plan)
     reynolds = (100, 389) if ctx.full else (100,)
     t_end = 100.0 if ctx.full else 30.0
     root = run_root(ctx)
@@ -124,7 +129,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
         histories = {}
         values: dict[tuple[str, int], float] = {}
         for n in meshes:
-            for method in ("sd", "ps"):
+            for method in plan[n]:
                 stepper, state, note = mppm_run(root, re, method, n, t_end)
                 sep = mppm_separation(stepper, state, n)
                 history = state.history_array()
@@ -148,7 +153,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                                     _count_drift(history), 0.0, 0.05,
                                     "inflow injection and outlet removal must keep the count bounded: once the cloud "
                                     "is in equilibrium it varies by a few per cent (issue 4)"))
-                if n == meshes[-1]:
+                if n == max(m for m in meshes if method in plan[m]):
                     path = plot_streamlines(ctx, stepper.problem.mesh, state.u_face, state.v_face,
                                             f"MPPM {method.upper()}, Re = {re}, n_h = {n}, t = {state.time:.4g}",
                                             f"step_mppm_fields_re{re}_{method}_n{n}", positions=state.positions)
@@ -173,8 +178,10 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                             float(worst["total run s"].iloc[0]) / 60.0, 0.0, 45.0,
                             "issue 4 target: under 45 minutes on this 2-core machine", target=True))
     machine = f"{platform.machine()}, {os.cpu_count()} cores, NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS')}"
-    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; end time t = {t_end:g}. x1 from the "
-                f"projected face field (first row of x-faces). FV column: the FV reference on the same mesh.\n\n"
+    runs = "; ".join(f"n_h = {n}: {', '.join(m.upper() for m in plan[n])}" for n in meshes)
+    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; end time t = {t_end:g}; runs {runs}"
+                f"{PS_NOTE if ctx.full else ''}. x1 from the projected face field (first row of x-faces). FV column: "
+                f"the FV reference on the same mesh.\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\n"
                 f"CPU time (this machine: {machine}; resumed runs add up their parts):\n\n"
                 f"{markdown_table(cpu_frame, '{:.4g}')}\n\nThe seed's table (its machine, t = 100):\n\n"
