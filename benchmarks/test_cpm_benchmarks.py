@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from partflow.cpm import BURGERS, ScalarCPM, sample_particles
-from partflow.cpm.cases import run_scalar_case, run_shock_tube
+from partflow.cpm.cases import run_scalar_case
+from partflow.cpm.system_cases import run_shock_tube
 
 LOOP_PARTICLES = 20_000
 
@@ -20,24 +21,30 @@ def _step_solver():
 
 
 def test_scalar_cpm_loop_rate(benchmark):
-    """Target: >= 20 M particle-updates per second per core (numba, one thread)."""
+    """Target: >= 20 M particle-updates per second per core (numba, one thread). Under
+    ``--benchmark-disable`` the loop runs once untimed (``benchmark.stats`` is then ``None``) and no
+    rate is recorded."""
     previous = numba.get_num_threads()
     numba.set_num_threads(1)
-    warm, = _step_solver()[0]
-    warm.advance(1e-3)
-    solvers = []
+    try:
+        warm, = _step_solver()[0]
+        warm.advance(1e-3)
+        solvers = []
 
-    def setup():
-        args, kwargs = _step_solver()
-        solvers.append(args[0])
-        return args, kwargs
+        def setup():
+            args, kwargs = _step_solver()
+            solvers.append(args[0])
+            return args, kwargs
 
-    benchmark.pedantic(lambda solver: solver.advance(0.02), setup=setup, rounds=5, warmup_rounds=0)
-    numba.set_num_threads(previous)
+        benchmark.pedantic(lambda solver: solver.advance(0.02), setup=setup, rounds=5, warmup_rounds=0)
+    finally:
+        numba.set_num_threads(previous)
     updates = solvers[-1].stats.particle_updates
+    assert updates > LOOP_PARTICLES  # the loop ran: at least one step over every particle
     benchmark.extra_info.update(particles=LOOP_PARTICLES, particle_updates=updates, threads=1,
-                                operation="scalar CPM loop",
-                                rate_M_per_s=updates / benchmark.stats.stats.median / 1e6)
+                                operation="scalar CPM loop")
+    if benchmark.stats is not None:
+        benchmark.extra_info["rate_M_per_s"] = updates / benchmark.stats.stats.median / 1e6
 
 
 CASES = [("step", "cpm", 9), ("step", "upwind", 200), ("step", "upwind", 800), ("step", "vanleer", 200),
@@ -48,9 +55,8 @@ TUBES = [(tube, method, size) for tube in ("tube1", "tube2", "tube3")
 
 def _cpu_versus_l1(benchmark, runner, case: str, method: str, size: int) -> None:
     """Time one solve (after an untimed compile/warm-up run) and record its L1 error and size."""
-    runner(case, method, size, samples=2000)
-    result = benchmark.pedantic(runner, args=(case, method, size), kwargs={"samples": 2000},
-                                rounds=3, warmup_rounds=0)
+    result = runner(case, method, size, samples=2000)
+    benchmark.pedantic(runner, args=(case, method, size), kwargs={"samples": 2000}, rounds=3, warmup_rounds=0)
     benchmark.extra_info.update(case=case, method=method, size=result.size, l1=result.l1, threads=1,
                                 operation="cpu versus l1")
 

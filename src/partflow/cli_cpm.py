@@ -1,7 +1,8 @@
-"""``partflow run burgers|shocktube|valve``: the CPM cases from the command line.
+"""``partflow run burgers|shocktube|interaction|valve``: the CPM cases from the command line.
 
     partflow run burgers --case step --size 33 --method all --out DIR
-    partflow run shocktube --tube tube1 --size 21 --out DIR        (or --states hL vL hR vR)
+    partflow run shocktube --tube tube1 --size 21 --out DIR        (or --states hL vL hR vR, --ramp)
+    partflow run interaction --case collision --size 11 --out DIR  (overtaking, closed_end, reservoir)
     partflow run valve --v0 1e-3 --closure-time 0 --system linear --size 21 --t-end 12.5 --out DIR
 
 Each writes ``DIR/<case>_profile.png`` (or ``valve_head.png``), ``DIR/<case>_xt.png`` (CPM particle
@@ -18,7 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from partflow.cpm.cases import METHODS, SCALAR_CASES, SHOCK_TUBES, CaseResult
+from partflow.cpm.cases import METHODS, SCALAR_CASES, CaseResult
+from partflow.cpm.interaction_cases import INTERACTION_CASES
+from partflow.cpm.system_cases import SHOCK_TUBES
 from partflow.cpm.water_hammer_cases import head_rise_and_period
 from partflow.errors import PartflowError, SimulationBlowUpError
 
@@ -41,7 +44,14 @@ def add_cpm_commands(subparsers: argparse._SubParsersAction) -> None:
     tube.add_argument("--tube", choices=tuple(SHOCK_TUBES), default="tube1")
     tube.add_argument("--states", type=float, nargs=4, metavar=("HL", "VL", "HR", "VR"), default=None)
     tube.add_argument("--t-end", type=float, default=0.25)
+    tube.add_argument("--ramp", action="store_true",
+                      help="CPM starts from a linear ramp over 0.5 +- 1/(size-1) instead of the split jump")
     tube.set_defaults(handler=run_shocktube_command)
+    interaction = subparsers.add_parser("interaction", parents=[common],
+                                        help="CPM shock collisions and wall reflections (isothermal)",
+                                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    interaction.add_argument("--case", choices=tuple(INTERACTION_CASES), default="collision")
+    interaction.set_defaults(handler=run_interaction_command)
     valve = subparsers.add_parser("valve", parents=[common], help="CPM water hammer: valve closure",
                                   description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     valve.add_argument("--v0", type=float, default=1e-3, help="initial velocity (> 0)")
@@ -92,11 +102,9 @@ def run_burgers_command(args: argparse.Namespace) -> int:
     """Run one scalar case with the chosen methods; write figures and npz into ``args.out``."""
     from partflow.cpm.cases import run_scalar_case
 
-    def run() -> int:
-        return _run_profile_case(args, args.case, lambda m, size, **kw: run_scalar_case(args.case, m, size, **kw),
-                                 default_size=33, record=40, title=f"Burgers / advection: {args.case}")
-
-    return _guarded(run)
+    return _guarded(lambda: _run_profile_case(
+        args, args.case, lambda m, size, **kw: run_scalar_case(args.case, m, size, **kw), default_size=33,
+        record=40, title=f"Burgers / advection: {args.case}"))
 
 
 def _run_profile_case(args: argparse.Namespace, name: str, runner, *, default_size: int, record: int,
@@ -118,16 +126,22 @@ def _run_profile_case(args: argparse.Namespace, name: str, runner, *, default_si
 
 def run_shocktube_command(args: argparse.Namespace) -> int:
     """Run one shock tube with the chosen methods; write figures and npz into ``args.out``."""
-    from partflow.cpm.cases import run_shock_tube
+    from partflow.cpm.system_cases import run_shock_tube
 
-    def run() -> int:
-        states = None if args.states is None else tuple(args.states)
-        return _run_profile_case(
-            args, args.tube,
-            lambda m, size, **kw: run_shock_tube(args.tube, m, size, t_end=args.t_end, states=states, **kw),
-            default_size=21, record=30, title=f"shock tube {args.tube}", labels=("h", "v"))
+    states = None if args.states is None else tuple(args.states)
+    return _guarded(lambda: _run_profile_case(
+        args, args.tube, lambda m, size, **kw: run_shock_tube(args.tube, m, size, t_end=args.t_end, states=states,
+                                                              ramp=args.ramp, **kw),
+        default_size=21, record=30, title=f"shock tube {args.tube}", labels=("h", "v")))
 
-    return _guarded(run)
+
+def run_interaction_command(args: argparse.Namespace) -> int:
+    """Run one shock-interaction case with the chosen methods; write figures and npz into ``args.out``."""
+    from partflow.cpm.interaction_cases import run_interaction
+
+    return _guarded(lambda: _run_profile_case(
+        args, args.case, lambda m, size, **kw: run_interaction(args.case, m, size, **kw), default_size=11,
+        record=120, title=f"shock interaction: {args.case}", labels=("h", "v")))
 
 
 def run_valve_command(args: argparse.Namespace) -> int:

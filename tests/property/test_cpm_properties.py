@@ -48,6 +48,16 @@ def test_scalar_mass_is_conserved_across_additions_and_merges(a1, a2, count, fra
 states = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1))
 
 
+def _assert_ordered_and_entropic(solver):
+    """Each family's particles in order; every shock particle on Rankine-Hugoniot to round-off and Lax."""
+    for x in solver.x:
+        assert np.all(np.diff(x) >= 0.0)
+    for s in solver.shocks:
+        residual = rankine_hugoniot_residual(solver.system, s.w_left[:, None], s.w_right[:, None], s.sigma)
+        assert np.max(np.abs(residual)) < 1e-12
+        assert satisfies_lax(solver.system, s.family, s.w_left, s.w_right, s.sigma)
+
+
 @settings(max_examples=25, deadline=None)
 @given(states)
 def test_system_shock_tubes_keep_order_and_exact_shock_particles(state):
@@ -56,12 +66,7 @@ def test_system_shock_tubes_keep_order_and_exact_shock_particles(state):
     solver = SystemCPM.from_profile(system, lambda x: np.where(x < 0.5, hl, hr), lambda x: np.where(x < 0.5, vl, vr),
                                     x_left=0.0, x_right=1.0, count=11, jumps=(0.5,), add_spacing=0.1)
     solver.advance(0.1)
-    for x in solver.x:
-        assert np.all(np.diff(x) >= 0.0)
-    for s in solver.shocks:
-        residual = rankine_hugoniot_residual(system, s.w_left[:, None], s.w_right[:, None], s.sigma)
-        assert np.max(np.abs(residual)) < 1e-12
-        assert satisfies_lax(system, s.family, s.w_left, s.w_right, s.sigma)
+    _assert_ordered_and_entropic(solver)
     q = np.linspace(0.0, 1.0, 997)
     h, v = solver.evaluate(q)
     he, ve = isothermal_riemann(hl, vl, hr, vr, 0.5).sample(q, 0.1)
@@ -79,9 +84,71 @@ def test_valve_closure_keeps_families_ordered_and_shocks_entropic(v0, closure_ti
                                     right=valve_closure(v0, 0.1, closure_time), merge_jump=1e-6 * v0)
     for t in (0.5, 1.5, 2.5):
         solver.advance(t)
-        for x in solver.x:
-            assert np.all(np.diff(x) >= 0.0)
-        for s in solver.shocks:
-            residual = rankine_hugoniot_residual(system, s.w_left[:, None], s.w_right[:, None], s.sigma)
-            assert np.max(np.abs(residual)) < 1e-12
-            assert satisfies_lax(system, s.family, s.w_left, s.w_right, s.sigma)
+        _assert_ordered_and_entropic(solver)
+
+
+def _piecewise(values, cuts):
+    return lambda x: np.select([x < c for c in cuts], values[:-1], values[-1])
+
+
+def _run_against(exact, cuts, t_end, **options):
+    """CPM (11 particles per family, jumps split exactly) against ``exact`` at three times up to ``t_end``:
+    L1 to round-off, Rankine-Hugoniot and Lax at every shock particle, each family's particles ordered."""
+    system = IsothermalSystem()
+    h0 = _piecewise([s[0] for s in exact.states], cuts)
+    v0 = _piecewise([s[1] for s in exact.states], cuts)
+    solver = SystemCPM.from_profile(system, h0, v0, x_left=0.0, x_right=1.0, count=11, jumps=tuple(cuts),
+                                    add_spacing=0.1, **options)
+    for t in (0.5 * exact.event_time, exact.event_time, t_end):
+        solver.advance(t)
+        q = np.linspace(0.0, 1.0, 997)
+        q = q[np.min(np.abs(q[:, None] - np.array([[*exact.shock_positions(t), 2.0]])), axis=1) > 1e-9]
+        _assert_ordered_and_entropic(solver)
+        h, v = solver.evaluate(q)
+        he, ve = exact.sample(q, t)
+        assert np.mean(np.abs(h - he) + np.abs(v - ve)) < 1e-10
+    return solver
+
+
+strengths = st.floats(0.05, 0.8)
+bases = st.tuples(st.floats(-0.5, 0.5), st.floats(-0.3, 0.3))
+
+
+@settings(max_examples=15, deadline=None)
+@given(bases, strengths, strengths)
+def test_head_on_collisions_match_the_exact_riemann_problem_of_the_outer_states(base, d_left, d_right):
+    from partflow.exact import isothermal_shock_partner, shock_collision
+
+    h0, v0 = base
+    left = (h0 + d_left, isothermal_shock_partner(h0, v0, h0 + d_left, 1)[0])
+    right = (h0 + d_right, isothermal_shock_partner(h0, v0, h0 + d_right, 0)[0])
+    exact = shock_collision(left, base, right, 0.3, 0.7)
+    solver = _run_against(exact, [0.3, 0.7], exact.event_time + 0.08)
+    assert solver.stats.collisions == 1
+
+
+@settings(max_examples=15, deadline=None)
+@given(bases, strengths, strengths)
+def test_overtaking_shocks_match_the_exact_riemann_problem_of_the_outer_states(base, d_ahead, d_behind):
+    from hypothesis import assume
+
+    from partflow.exact import isothermal_shock_partner, shock_collision
+
+    h0, v0 = base
+    middle = (h0 + d_ahead, isothermal_shock_partner(h0, v0, h0 + d_ahead, 1)[0])
+    left = (middle[0] + d_behind, isothermal_shock_partner(*middle, middle[0] + d_behind, 1)[0])
+    exact = shock_collision(left, middle, base, 0.1, 0.25)
+    assume(exact.event_position < 0.8)
+    _run_against(exact, [0.1, 0.25], exact.event_time + 0.05)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(-0.5, 0.5), strengths)
+def test_shocks_reflect_at_a_closed_end_as_in_the_mirrored_problem(h0, strength):
+    from partflow.cpm.boundaries import closed_end
+    from partflow.exact import isothermal_shock_partner, shock_reflection
+
+    left = (h0 + strength, isothermal_shock_partner(h0, 0.0, h0 + strength, 1)[0])
+    exact = shock_reflection(left, (h0, 0.0), 0.5, 1.0, velocity=0.0)
+    solver = _run_against(exact, [0.5], exact.event_time + 0.1, right=closed_end())
+    assert solver.stats.reflections == 1 and [s.family for s in solver.shocks] == [0]

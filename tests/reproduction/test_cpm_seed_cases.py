@@ -4,7 +4,8 @@
 import numpy as np
 import pytest
 
-from partflow.cpm.cases import run_scalar_case, run_shock_tube
+from partflow.cpm.cases import run_scalar_case
+from partflow.cpm.system_cases import run_shock_tube
 from partflow.cpm.water_hammer_cases import head_rise_and_period, run_valve
 
 pytestmark = pytest.mark.reproduction

@@ -34,3 +34,11 @@ def test_bad_arguments_exit_with_status_2(tmp_path, capsys):
     assert _run(["valve", "--closure-time", "-1", "--out", str(tmp_path)]) == 2
     assert "closure_time" in capsys.readouterr().err
     assert _run(["burgers", "--size", "1", "--out", str(tmp_path)]) == 2
+
+
+def test_interaction_and_ramp_shocktube(tmp_path, capsys):
+    assert _run(["interaction", "--case", "closed_end", "--size", "11", "--method", "cpm",
+                 "--out", str(tmp_path)]) == 0
+    assert {p.name for p in tmp_path.iterdir()} == {"closed_end_profile.png", "closed_end_xt.png", "closed_end.npz"}
+    assert _run(["shocktube", "--ramp", "--size", "11", "--method", "cpm", "--out", str(tmp_path)]) == 0
+    assert "L1" in capsys.readouterr().out

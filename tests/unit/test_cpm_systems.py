@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from partflow.cpm.boundaries import FreeBoundary, constant_head, periodic_head, valve_closure
-from partflow.cpm.cases import run_shock_tube
+from partflow.cpm.system_cases import run_shock_tube
 from partflow.cpm.system_cpm import SystemCPM
 from partflow.cpm.systems import (
     IsothermalSystem,
@@ -100,3 +100,48 @@ def test_bad_input_gives_clear_errors():
         periodic_head(0.0, 0.1, -1.0)
     assert isinstance(SystemCPM.from_profile(SYSTEM, zero, zero, x_left=0, x_right=1, count=3,
                                              add_spacing=0.5, left=constant_head(0.0)).right, FreeBoundary)
+
+
+def test_ramp_start_shock_agrees_with_a_fine_solution_of_the_same_data():
+    """From a ramp the exact solution is not the Riemann solution (its shock is displaced by O(ramp width));
+    against a fine Van Leer solution of the same ramp data CPM's shock is within the issue's 1e-3."""
+    from partflow.cpm.cases import fv_shock_positions
+
+    width = 1.0 / 40
+    cpm = run_shock_tube("tube1", "cpm", 41, ramp=True, samples=1000)
+    reference = run_shock_tube("tube1", "vanleer", 1000, ramp_width=width)
+    (x_cpm,) = cpm.shock_positions
+    (x_ref,) = fv_shock_positions(reference.x, reference.solution[0], [x_cpm])
+    assert abs(x_cpm - x_ref) < 1e-3
+    assert abs(x_ref - cpm.exact_shock_positions[0]) > 2e-3  # the data's own offset from the Riemann shock
+
+
+def test_a_particle_crossing_a_shock_follows_its_broken_characteristic():
+    """A w- particle that meets a 2-shock inside a step moves on at the speed of the state behind it."""
+    h_star = 0.4
+    v_star = 2 * np.sinh(0.2)  # the 2-shock (h*, v*) | (0, 0) of speed e^{0.2}
+    solver = SystemCPM.from_profile(SYSTEM, lambda x: np.where(x < 0.5, h_star, 0.0),
+                                    lambda x: np.where(x < 0.5, v_star, 0.0), x_left=0, x_right=1, count=11,
+                                    jumps=(0.5,), add_spacing=0.1)
+    x0 = 0.6  # the w- particle ahead of the shock moves at -1
+    dt = 0.06
+    solver._step(dt)
+    meet = 0.1 / (1.0 + np.exp(0.2))
+    expected = 0.5 + np.exp(0.2) * meet + (v_star - 1.0) * (dt - meet)
+    assert np.min(np.abs(solver.x[0] - expected)) < 1e-13
+    heun = x0 + 0.5 * dt * (-1.0 + v_star - 1.0)  # the average of the speeds on both sides
+    assert abs(heun - expected) > 1e-3
+
+
+def test_merging_keeps_the_edge_of_a_fan_in_place():
+    """Of two close particles with equal values the one in the constant stretch is removed, not the edge."""
+    solver = SystemCPM.from_profile(SYSTEM, lambda x: 0.0 * x, lambda x: 0.0 * x, x_left=0, x_right=1, count=11,
+                                    add_spacing=0.1)
+    x0, w0 = solver.x[0].copy(), solver.w[0].copy()
+    solver.x[0] = np.sort(np.append(x0, 0.505))  # a particle 0.005 from the one at 0.5
+    solver.w[0] = np.append(w0, 0.0)
+    solver.w[0][solver.x[0] > 0.505] = 0.1 * (solver.x[0][solver.x[0] > 0.505] - 0.505)  # a kink at 0.505
+    before = solver.evaluate(np.linspace(0, 1, 101))
+    solver._manage()
+    assert solver.stats.merges == 1 and 0.505 in solver.x[0] and 0.5 not in solver.x[0]
+    assert np.allclose(solver.evaluate(np.linspace(0, 1, 101))[0], before[0], atol=1e-15)

@@ -12,8 +12,12 @@ from partflow.exact import (
     burgers_riemann,
     burgers_sine,
     burgers_sine_shock_time,
+    isothermal_boundary_state,
     isothermal_riemann,
+    isothermal_shock_partner,
     linear_water_hammer,
+    shock_collision,
+    shock_reflection,
 )
 
 
@@ -86,3 +90,59 @@ def test_water_hammer_square_wave():
         assert v[0] == pytest.approx(0.0, abs=1e-18)
     h, v = linear_water_hammer(np.array([0.0]), 1.5, h_reservoir=0.0, v_initial=v0, valve_velocity=closed)
     assert h[0] == 0.0 and v[0] == pytest.approx(-v0)
+
+
+def _w(h, v):
+    return IsothermalSystem().invariants(np.array([h]), np.array([v]))
+
+
+@pytest.mark.parametrize("family", [0, 1])
+def test_isothermal_shock_partner_satisfies_rankine_hugoniot_and_lax(family):
+    ahead = (0.2, -0.3)
+    v_behind, speed = isothermal_shock_partner(*ahead, 0.9, family)
+    behind = (0.9, v_behind)
+    left, right = (ahead, behind) if family == 0 else (behind, ahead)
+    residual = rankine_hugoniot_residual(IsothermalSystem(), _w(*left), _w(*right), speed)
+    assert np.max(np.abs(residual)) < 1e-13
+    lam = lambda s: s[1] + (1.0 if family else -1.0)  # noqa: E731
+    assert lam(left) > speed > lam(right)
+    with pytest.raises(InvalidArgumentError, match="h_behind"):
+        isothermal_shock_partner(*ahead, 0.1, family)
+
+
+def test_boundary_state_closed_end_is_the_mirrored_riemann_problem():
+    for h, v in ((0.4, 0.3), (-0.2, -0.5), (1.0, 0.0)):
+        mirrored = isothermal_riemann(h, v, h, -v)
+        right = isothermal_boundary_state(h, v, side="right", velocity=0.0)
+        left = isothermal_boundary_state(h, -v, side="left", velocity=0.0)
+        assert right == pytest.approx((mirrored.h_star, 0.0), abs=1e-13)
+        assert left == pytest.approx((mirrored.h_star, 0.0), abs=1e-13)
+
+
+def test_boundary_state_reservoir_lies_on_the_entering_wave_curve():
+    h_wall, v_wall = isothermal_boundary_state(0.4, 0.2, side="right", head=0.1)
+    solution = isothermal_riemann(0.4, 0.2, h_wall, v_wall)  # one 1-wave, no 2-wave
+    assert h_wall == 0.1 and solution.h_star == pytest.approx(0.1, abs=1e-13)
+    assert solution.v_star == pytest.approx(v_wall, abs=1e-13)
+    with pytest.raises(InvalidArgumentError, match="supersonic"):
+        isothermal_boundary_state(0.0, 1.5, side="right", head=0.0)
+    with pytest.raises(InvalidArgumentError, match="exactly one"):
+        isothermal_boundary_state(0.0, 0.0, side="left", head=0.0, velocity=0.0)
+    with pytest.raises(InvalidArgumentError, match="side"):
+        isothermal_boundary_state(0.0, 0.0, side="top", head=0.0)
+
+
+def test_shock_collision_and_reflection_are_continuous_in_time_at_the_event():
+    left = (0.5, isothermal_shock_partner(0.0, 0.0, 0.5, 1)[0])
+    right = (0.3, isothermal_shock_partner(0.0, 0.0, 0.3, 0)[0])
+    collision = shock_collision(left, (0.0, 0.0), right, 0.25, 0.75)
+    te = collision.event_time
+    assert collision.shock_positions(te) == pytest.approx([collision.event_position] * 2, abs=1e-15)
+    x = np.linspace(0.0, 1.0, 101)
+    x = x[np.abs(x - collision.event_position) > 0.02]
+    before, after = collision.sample(x, te - 1e-9), collision.sample(x, te + 1e-9)
+    assert np.allclose(before, after, atol=1e-12)
+    reflection = shock_reflection(left, (0.0, 0.0), 0.6, 1.0, velocity=0.0)
+    assert reflection.shock_positions(reflection.event_time + 0.1)[0] < 1.0
+    h, v = reflection.sample(np.array([0.9999]), reflection.event_time + 1e-3)  # behind the reflected shock
+    assert abs(v[0]) < 1e-13 and h[0] == pytest.approx(isothermal_riemann(*left, left[0], -left[1]).h_star)

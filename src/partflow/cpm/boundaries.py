@@ -66,6 +66,11 @@ def periodic_head(mean: float, amplitude: float, omega: float) -> HeadBoundary:
     return HeadBoundary(lambda t: h0 + a0 * math.sin(w * t))
 
 
+def closed_end() -> VelocityBoundary:
+    """A closed end (a shut valve): ``v = 0`` at all times."""
+    return VelocityBoundary(lambda t: 0.0)
+
+
 def valve_closure(v0: float, t0: float = 0.0, closure_time: float = 0.0) -> VelocityBoundary:
     """Seed "Sudden Valve Closure" (``closure_time = 0``: ``v = v0`` for ``t < t0``, 0 after) and
     "Valve Closure Over Finite Time": ``v = v0/2 [1 + cos(pi (t - t0)/t_c)]`` for

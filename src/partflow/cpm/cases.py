@@ -1,6 +1,8 @@
-"""The seed's CPM test cases, each runnable by CPM, UD and Van Leer against its exact solution.
+"""The seed's scalar CPM test cases, each runnable by CPM, UD and Van Leer against its exact solution,
+and what all case modules share (:class:`CaseResult`, :func:`sweep`, :func:`shock_position_error`).
 
-Used by the verification studies (``verification/studies/cpm.py``), the benchmarks and the CLI.
+The 2x2 cases are in :mod:`partflow.cpm.system_cases` (shock tubes), :mod:`partflow.cpm.water_hammer_cases`
+and :mod:`partflow.cpm.interaction_cases`. Used by the verification studies, the benchmarks and the CLI.
 Every runner returns a :class:`CaseResult` with the error in the L1 norm: for CPM the
 interpolant sampled at ``samples`` midpoints of the evaluation interval, for the finite-volume
 schemes ``sum_i |U_i - u(x_i)| dx`` over the cells in the interval (both second-order
@@ -18,12 +20,10 @@ import numpy as np
 import pandas as pd
 
 from partflow.cpm.scalar import BURGERS, ScalarCPM, ScalarLaw, Trajectory, linear_advection, sample_particles
-from partflow.cpm.system_cpm import SystemCPM, SystemTrajectory
-from partflow.cpm.systems import IsothermalSystem
+from partflow.cpm.system_cpm import SystemTrajectory
 from partflow.exact.burgers import burgers_linear_profile, burgers_riemann, burgers_sine
-from partflow.exact.isothermal import isothermal_riemann
-from partflow.fv.hyperbolic1d import ScalarFVLaw, SystemFVLaw, solve_fv
-from partflow.validation import check_choice, check_integer, check_real
+from partflow.fv.hyperbolic1d import ScalarFVLaw, solve_fv
+from partflow.validation import check_choice, check_integer
 
 METHODS = ("cpm", "upwind", "vanleer")
 
@@ -104,7 +104,7 @@ def _fv_ghosts(case: ScalarCase) -> dict[str, object]:
     return {}
 
 
-def _fv_shock_positions(x: np.ndarray, u: np.ndarray, guesses: list[float]) -> list[float]:
+def fv_shock_positions(x: np.ndarray, u: np.ndarray, guesses: list[float]) -> list[float]:
     """Where the cell values cross the mean of the neighbouring plateaus, nearest each guess."""
     found = []
     for guess in guesses:
@@ -163,70 +163,8 @@ def run_scalar_case(name: str, method: str, size: int, *, samples: int = 20_000,
     solution = result.primitive[0, inside]
     l1 = float(np.sum(np.abs(solution - exact)) * (case.x_right - case.x_left) / size)
     return CaseResult(name, method, size, l1, cpu, xc, solution[None], exact[None],
-                      _fv_shock_positions(xc, solution, exact_shocks), exact_shocks, None,
+                      fv_shock_positions(xc, solution, exact_shocks), exact_shocks, None,
                       {"steps": result.steps})
-
-
-SHOCK_TUBES = {"tube1": (2.0, 0.0, 1.0, 0.0), "tube2": (1.0, 0.0, 1.0, -1.0), "tube3": (1.0, -1.0, 1.0, 0.0)}
-
-
-def run_shock_tube(name: str, method: str, size: int, *, t_end: float = 0.25, samples: int = 20_000,
-                   record: int = 0, states: tuple[float, float, float, float] | None = None,
-                   ramp: bool = False) -> CaseResult:
-    """Seed "Shock Tube Problem (1)-(3)": ``(h_L, v_L | h_R, v_R)`` at ``x = 0.5`` on ``[0, 1]``,
-    free (transmissive) ends, isothermal system without friction, compared at ``t_end`` (before
-    any wave reaches an end). CPM: ``size`` uniform particles per family, ``add_spacing = 1/(size-1)``,
-    Heun steps at CFL 0.5 on ``add_spacing``; the initial jump is split with the Riemann middle state,
-    or, with ``ramp=True``, replaced by a linear ramp over ``x = 0.5 +- 1/(size-1)`` so that CPM has to
-    form the shocks itself where particles cross (the ramp data are O(h) from the Riemann data).
-    ``states = (h_L, v_L, h_R, v_R)`` replaces the named tube's states."""
-    if states is None:
-        hl, vl, hr, vr = SHOCK_TUBES[check_choice("tube", name, tuple(SHOCK_TUBES))]
-    else:
-        hl, vl, hr, vr = (check_real(f"states[{i}]", v) for i, v in enumerate(states))
-    method = check_choice("method", method, METHODS)
-    size = check_integer("size", size, minimum=4)
-    t_end = check_real("t_end", t_end, low=0.0, low_open=True)
-    system = IsothermalSystem()
-    exact = isothermal_riemann(hl, vl, hr, vr, 0.5)
-    exact_shocks = [0.5 + s * t_end for s in exact.shock_speeds if s is not None]
-    width = 1.0 / (size - 1) if ramp and method == "cpm" else 0.0
-
-    def profile(left: float, right: float) -> Callable[[np.ndarray], np.ndarray]:
-        if width == 0.0:
-            return lambda x: np.where(x < 0.5, left, right)
-        return lambda x: left + (right - left) * np.clip((x - 0.5 + width) / (2.0 * width), 0.0, 1.0)
-
-    h0, v0 = profile(hl, hr), profile(vl, vr)
-    start = time.perf_counter()
-    if method == "cpm":
-        solver = SystemCPM.from_profile(system, h0, v0, x_left=0.0, x_right=1.0, count=size,
-                                        jumps=() if ramp else (0.5,), add_spacing=1.0 / (size - 1))
-        mass0, momentum0 = solver.integrals()
-        trajectory = SystemTrajectory() if record else None
-        solver.run(np.linspace(0.0, t_end, record + 1)[1:] if record else [t_end], trajectory)
-        cpu = time.perf_counter() - start
-        xq = (np.arange(samples) + 0.5) / samples
-        h, v = solver.evaluate(xq)
-        he, ve = exact.sample(xq, t_end)
-        l1 = float(np.mean(np.abs(h - he) + np.abs(v - ve)))
-        mass, momentum = solver.integrals()
-        # flux balance through the ends (constant end states): d/dt int U = F(U_L) - F(U_R)
-        fl = system.flux(system.conservative(np.array([hl]), np.array([vl])))[:, 0]
-        fr = system.flux(system.conservative(np.array([hr]), np.array([vr])))[:, 0]
-        return CaseResult(name, method, solver.particle_count(), l1, cpu, xq, np.array([h, v]),
-                          np.array([he, ve]), [s.x for s in solver.shocks], exact_shocks, trajectory,
-                          {"mass_balance": mass - mass0 - t_end * (fl[0] - fr[0]),
-                           "momentum_balance": momentum - momentum0 - t_end * (fl[1] - fr[1]),
-                           "initial_particles": 2 * size, "steps": solver.stats.steps})
-    result = solve_fv(SystemFVLaw(system), lambda x: np.array([h0(x), v0(x)]), x_left=0.0, x_right=1.0,
-                      cells=size, t_end=t_end, scheme=method)
-    cpu = time.perf_counter() - start
-    he, ve = exact.sample(result.centres, t_end)
-    l1 = float(np.sum(np.abs(result.primitive[0] - he) + np.abs(result.primitive[1] - ve)) / size)
-    return CaseResult(name, method, size, l1, cpu, result.centres, result.primitive, np.array([he, ve]),
-                      _fv_shock_positions(result.centres, result.primitive[0], exact_shocks), exact_shocks,
-                      None, {"steps": result.steps})
 
 
 def sine_mass_drift(count: int, t_end: float = 0.3) -> float:
@@ -239,34 +177,31 @@ def sine_mass_drift(count: int, t_end: float = 0.3) -> float:
 
 
 def sweep(runner: Callable[[str, int], CaseResult], sizes: dict[str, list[int]],
-          progress: Callable = iter) -> tuple[pd.DataFrame, dict[str, CaseResult]]:
+          progress: Callable = iter, collect: list[CaseResult] | None = None
+          ) -> tuple[pd.DataFrame, dict[str, CaseResult]]:
     """Run ``runner(method, size)`` for every method and size (after one untimed warm-up run per
     method, so that numba compilation is not timed). Returns the table (initial and final size,
-    L1, shock-position error, CPU time) and the result of each method's last size."""
+    L1, shock-position error, CPU time) and the result of each method's last size; every result
+    is appended to ``collect`` if given."""
     for method, ns in sizes.items():
         runner(method, ns[0])
     rows = []
     finest: dict[str, CaseResult] = {}
     for method, n in progress([(m, n) for m, ns in sizes.items() for n in ns]):
         r = runner(method, n)
-        shock_error = max((abs(a - b) for a, b in zip(r.shock_positions, r.exact_shock_positions, strict=False)),
-                          default=float("nan"))
         rows.append({"method": method, "N (initial)": n, "size (final)": r.size, "L1": r.l1,
-                     "shock position error": shock_error, "CPU s": r.cpu_seconds})
+                     "shock position error": shock_position_error(r.shock_positions, r.exact_shock_positions),
+                     "CPU s": r.cpu_seconds})
         finest[method] = r
+        if collect is not None:
+            collect.append(r)
     return pd.DataFrame(rows), finest
 
 
-def ramp_table(tube: str, sizes) -> pd.DataFrame:
-    """CPM on shock tube ``tube`` started from the ramp data (``ramp=True``) for each size: L1,
-    shock-position error, shocks formed, mass balance and CPU time."""
-    rows = []
-    for n in sizes:
-        r = run_shock_tube(tube, "cpm", n, ramp=True)
-        errors = [abs(a - b) for a, b in zip(sorted(r.shock_positions), sorted(r.exact_shock_positions),
-                                             strict=False)]
-        rows.append({"N (initial)": n, "size (final)": r.size, "L1": r.l1,
-                     "shock position error": max(errors, default=float("nan")),
-                     "shocks": len(r.shock_positions), "mass balance": r.extra["mass_balance"],
-                     "CPU s": r.cpu_seconds})
-    return pd.DataFrame(rows)
+def shock_position_error(found: list[float], expected: list[float]) -> float:
+    """Largest distance from an expected shock to the nearest found one (``nan`` without expected
+    shocks, ``inf`` if none was found)."""
+    if not expected:
+        return float("nan")
+    found = [f for f in found if np.isfinite(f)]
+    return max(min((abs(f - e) for f in found), default=float("inf")) for e in expected)

@@ -21,6 +21,7 @@ import numpy as np
 
 from partflow.cpm.impl import scalar_kernels as kernels
 from partflow.cpm.impl.interpolation import integrate_nodes, interpolate_nodes
+from partflow.cpm.stats import CPMStats
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.validation import check_choice, check_finite_array, check_integer, check_real
 
@@ -60,16 +61,10 @@ def linear_advection(speed: float) -> ScalarLaw:
 
 
 @dataclass
-class ScalarCPMStats:
-    """Event counters accumulated over a run."""
+class ScalarCPMStats(CPMStats):
+    """Event counters accumulated over a run (the kernel's ``counters``, in ``kernels.COUNTER_NAMES`` order)."""
 
-    steps: int = 0
-    particle_updates: int = 0
-    additions: int = 0
-    merges: int = 0
     nonconservative_merges: int = 0
-    shocks_created: int = 0
-    absorbed: int = 0
     shock_merges: int = 0
 
 
@@ -206,7 +201,7 @@ class ScalarCPM:
 
     def _sync_stats(self) -> None:
         c = self._counters
-        self.stats = ScalarCPMStats(*(int(v) for v in c))
+        self.stats = ScalarCPMStats(**{name: int(v) for name, v in zip(kernels.COUNTER_NAMES, c, strict=True)})
 
     @property
     def positions(self) -> np.ndarray:

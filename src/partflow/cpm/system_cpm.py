@@ -5,21 +5,30 @@ Family ``k`` has particles that move with ``dx/dt = lambda_k`` and carry the inv
 invariant is interpolated linearly between the bracketing particles of its own family (seed
 "Regular Particles (Interpolated)"). Positions advance by Heun's rule (the speeds at the start
 and at the predicted end of the step). Gaps wider than ``add_spacing`` get a particle at the
-midpoint; particles closer than ``merge_spacing`` whose values differ by at most
-``merge_jump`` are merged into one at the midpoint with the mean value (seed "Particle
+midpoint; of two particles closer than ``merge_spacing`` whose values differ by at most
+``merge_jump`` the one whose removal changes the interpolant least is removed (seed "Particle
 Management"). Where two particles of family ``k`` cross, a ``k``-shock particle is created; its
 incoming invariants are those of the nearest particles on each side, the outgoing ones and its
 speed solve the Rankine-Hugoniot relation (seed "Shock Particle (1)", :func:`solve_shock`); it
 absorbs the family-``k`` particles that reach it and resets the invariant of any other particle
-that crosses it to the value on its new side. At a boundary the outgoing invariant is
+that crosses it to the value on its new side, placing it on its broken characteristic (old speed
+up to the meeting, the speed of the new side after it). At a boundary the outgoing invariant is
 interpolated at the wall (seed "Boundary Condition") and the incoming one follows from the
 condition; a particle is emitted at the wall when the gap to the wall exceeds ``add_spacing``,
-and a coincident pair (old and new value) when an outgoing jump (coincident pair or shock) has
-left through the wall during the step, placed where its characteristic has travelled since, or
-when the step ends on a breakpoint of the boundary law (a sudden valve closure).
+and a coincident pair (old and new value) when an outgoing jump (a coincident pair) has left
+through the wall during the step, placed where its characteristic has travelled since. When the
+step ends on a breakpoint of the boundary law (a sudden valve closure) the boundary Riemann
+problem of the system gives the wave that starts at the wall (a shock particle or a pair).
 
-The interior algorithm (chains, Heun steps, shock particles) works for any number of families;
-the wall treatment assumes the two water-hammer families of :class:`WaterHammerSystem`.
+Two shock particles that meet, or a shock that reaches a wall with a condition, end a time step
+and are resolved the front-tracking way by the Riemann problem of the states that remain
+(:mod:`partflow.cpm.system_events`).
+
+The interior algorithm (chains, Heun steps, shock particles, collisions) works for any number of
+families; the wall treatment assumes the two water-hammer families of :class:`WaterHammerSystem`.
+Modules: shock particles in :mod:`~partflow.cpm.system_shocks`, interactions in
+:mod:`~partflow.cpm.system_events`, walls in :mod:`~partflow.cpm.system_walls`, additions, merges
+and integrals in :mod:`~partflow.cpm.system_management`.
 """
 
 from __future__ import annotations
@@ -31,10 +40,14 @@ import numpy as np
 
 from partflow.cpm.boundaries import Boundary, FreeBoundary, HeadBoundary, VelocityBoundary
 from partflow.cpm.impl.interpolation import interpolate_nodes
+from partflow.cpm.stats import CPMStats
+from partflow.cpm.system_events import EventMixin
+from partflow.cpm.system_management import ManagementMixin
 from partflow.cpm.system_shocks import ShockParticle, ShockParticleMixin
 from partflow.cpm.system_walls import WallMixin
-from partflow.cpm.systems import CharacteristicSystem, WaterHammerSystem, satisfies_lax, solve_shock
-from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
+from partflow.cpm.systems import CharacteristicSystem, WaterHammerSystem
+from partflow.cpm.waves import riemann_waves
+from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.validation import check_finite_array, check_integer, check_real
 
 
@@ -48,20 +61,17 @@ class SystemTrajectory:
 
 
 @dataclass
-class SystemCPMStats:
-    """Event counters accumulated over a run."""
+class SystemCPMStats(CPMStats):
+    """Event counters accumulated over a run: also wall emissions, particles that crossed a shock of
+    another family, shock-shock collisions and shock reflections at walls."""
 
-    steps: int = 0
-    particle_updates: int = 0
-    additions: int = 0
-    merges: int = 0
     emissions: int = 0
-    shocks_created: int = 0
-    absorbed: int = 0
     crossings: int = 0
+    collisions: int = 0
+    reflections: int = 0
 
 
-class SystemCPM(ShockParticleMixin, WallMixin):
+class SystemCPM(ShockParticleMixin, EventMixin, WallMixin, ManagementMixin):
     """CPM for a :class:`CharacteristicSystem` on ``[x_left, x_right]``.
 
     Build one with :meth:`from_profile`. ``left``/``right`` are boundary conditions from
@@ -106,6 +116,9 @@ class SystemCPM(ShockParticleMixin, WallMixin):
         self.time = 0.0
         self.stats = SystemCPMStats()
         self.wall = {True: 0.0, False: 0.0}
+        self._fresh_walls: set[bool] = set()  # walls whose node was set by a reflection this step
+        #: ``(kind, t, x)`` of every shock collision and shock reflection at a wall
+        self.events: list[tuple[str, float, float]] = []
         for at_left in (True, False):
             if not isinstance(self._boundary(at_left), FreeBoundary):
                 self.wall[at_left] = self._boundary(at_left).incoming(self._outgoing_at_wall(at_left), 0.0, at_left)
@@ -116,9 +129,10 @@ class SystemCPM(ShockParticleMixin, WallMixin):
                      v0: Callable[[np.ndarray], np.ndarray], *, x_left: float, x_right: float, count: int,
                      jumps: tuple[float, ...] = (), **options: object) -> SystemCPM:
         """Particles of every family at ``count`` uniform positions with the invariants of
-        ``h0(x), v0(x)``; each jump location is split with the system's Riemann middle states into
-        one wave per family: a shock particle if the Lax condition holds, otherwise a coincident
-        pair of that family (a rarefaction fan or a linearly degenerate jump)."""
+        ``h0(x), v0(x)``; each jump location is split with the system's Riemann solver into one wave per
+        family (:func:`~partflow.cpm.waves.riemann_waves`): a shock particle if the Lax condition
+        holds, otherwise a coincident pair of that family (a rarefaction fan or a linearly
+        degenerate jump)."""
         xl = check_real("x_left", x_left)
         xr = check_real("x_right", x_right)
         if xl >= xr:
@@ -135,20 +149,14 @@ class SystemCPM(ShockParticleMixin, WallMixin):
         shocks: list[ShockParticle] = []
         for xj in jumps:
             probe = np.array([xj - 1e-12, xj + 1e-12])
-            hs, vs = np.asarray(h0(probe), dtype=float), np.asarray(v0(probe), dtype=float)
-            states = [(hs[0], vs[0]), *system.riemann_middle(hs[0], vs[0], hs[1], vs[1]), (hs[1], vs[1])]
-            w_states = [system.invariants(np.array([h]), np.array([v]))[:, 0] for h, v in states]
-            for k in range(m):
-                wl, wr = w_states[k], w_states[k + 1]
-                if np.allclose(wl, wr, rtol=0.0, atol=1e-14):
-                    continue
-                guess = 0.5 * float(system.speeds(wl[:, None])[k, 0] + system.speeds(wr[:, None])[k, 0])
-                wls, wrs, sigma = solve_shock(system, k, wl, wr, guess)
-                if satisfies_lax(system, k, wls, wrs, sigma):
-                    shocks.append(ShockParticle(k, xj, wls, wrs, sigma))
+            w_sides = system.invariants(np.asarray(h0(probe), dtype=float), np.asarray(v0(probe), dtype=float))
+            for wave in riemann_waves(system, w_sides[:, 0], w_sides[:, 1]):
+                k = wave.family
+                if wave.is_shock:
+                    shocks.append(ShockParticle(k, xj, wave.w_left, wave.w_right, wave.sigma))
                 else:
                     positions[k] += [xj, xj]
-                    values[k] += [wl[k], wr[k]]
+                    values[k] += [wave.w_left[k], wave.w_right[k]]
         xs, ws = [], []
         for k in range(m):
             p = np.array(positions[k])
@@ -165,8 +173,9 @@ class SystemCPM(ShockParticleMixin, WallMixin):
         return self.left if at_left else self.right
 
     def _chain(self, k: int, x: list[np.ndarray], w: list[np.ndarray], shock_x: np.ndarray,
-               walls: bool = True) -> tuple[np.ndarray, ...]:
-        """Nodes of family ``k``: its particles, every shock (jump in ``w_k``) and a wall node."""
+               walls: bool = True, with_order: bool = False) -> tuple[np.ndarray, ...]:
+        """Nodes of family ``k``: its particles, every shock (jump in ``w_k``) and a wall node, sorted;
+        ``with_order`` adds the sorting permutation (entries below ``x[k].size`` are particles)."""
         nx = [x[k]]
         nl = [w[k]]
         nr = [w[k]]
@@ -186,7 +195,7 @@ class SystemCPM(ShockParticleMixin, WallMixin):
                 key.append(np.array([-2.0 if at_left else 2.0]))
         px, pl, pr, pk = (np.concatenate(a) for a in (nx, nl, nr, key))
         order = np.lexsort((pk, px))
-        return px[order], pl[order], pr[order]
+        return (px[order], pl[order], pr[order]) + ((order,) if with_order else ())
 
     def _invariants_at(self, k: int, xk: np.ndarray, wk: np.ndarray,
                        chains: list[tuple[np.ndarray, ...]]) -> np.ndarray:
@@ -242,17 +251,15 @@ class SystemCPM(ShockParticleMixin, WallMixin):
         self.time += dt
         self.stats.steps += 1
         self.stats.particle_updates += sum(x.size for x in self.x) + len(self.shocks)
-        self.x, self.w = self._interact(self.x, sx0, x_new, w_new, count=True)
+        self.x, self.w = self._interact(self.x, sx0, x_new, w_new, count=True, paths=(lam0, dt))
         for k in range(m):  # keep coincident pairs (travelling jumps) exactly coincident
             x = self.x[k]
             near = np.flatnonzero(np.abs(np.diff(x)) <= 1e-12 * (1.0 + np.abs(x[1:])))
             x[near + 1] = x[near]
+        self._resolve_collisions()
         self._dissolve_weak_shocks()
         self._form_shocks()
-        order = [s.x for s in self.shocks]
-        if any(b < a for a, b in zip(order, order[1:], strict=False)):
-            raise PartflowError(f"two shock particles crossed at t = {self.time:g}; shock-shock "
-                                "interaction is not implemented")
+        self._reflect_shocks()
         self._walls()
         self._manage()
         for k in range(m):
@@ -260,47 +267,10 @@ class SystemCPM(ShockParticleMixin, WallMixin):
                 raise SimulationBlowUpError(f"non-finite particle state in family {k} at t = {self.time:g}",
                                             step=self.stats.steps, time=self.time)
 
-    def _manage(self) -> None:
-        """Seed "Particle Management": midpoint additions in wide gaps, merges of close smooth pairs."""
-        sx = self._shock_x()
-        for k in range(self.system.families):
-            cx, cl, cr = self._chain(k, self.x, self.w, sx)
-            gap = np.diff(cx)
-            wide = np.flatnonzero(gap > self.add_spacing)
-            if wide.size:
-                mids = cx[wide] + 0.5 * gap[wide]
-                vals = 0.5 * (cr[wide] + cl[wide + 1])
-                self.x[k] = np.concatenate([self.x[k], mids])
-                self.w[k] = np.concatenate([self.w[k], vals])
-                order = np.argsort(self.x[k], kind="stable")
-                self.x[k], self.w[k] = self.x[k][order], self.w[k][order]
-                self.stats.additions += wide.size
-            x, w = self.x[k], self.w[k]
-            gaps = np.diff(x)
-            in_jump = np.zeros(x.size, dtype=bool)  # members of a coincident pair carry a jump
-            pair = np.flatnonzero((gaps <= 1e-12 * (1.0 + np.abs(x[1:]))) & (np.diff(w) != 0.0))
-            in_jump[pair] = in_jump[pair + 1] = True
-            close = (gaps < self.merge_spacing) & (np.abs(np.diff(w)) <= self.merge_jump) \
-                & ~in_jump[:-1] & ~in_jump[1:]
-            if np.any(close):
-                first = np.flatnonzero(close)
-                first = first[np.concatenate([[True], np.diff(first) > 1])]
-                if sx.size:  # never merge across a shock
-                    lo = np.searchsorted(sx, x[first], side="right")
-                    hi = np.searchsorted(sx, x[first + 1], side="left")
-                    first = first[lo == hi]
-                x = x.copy()
-                w = w.copy()
-                x[first] = 0.5 * (x[first] + x[first + 1])
-                w[first] = 0.5 * (w[first] + w[first + 1])
-                keep = np.ones(x.size, dtype=bool)
-                keep[first + 1] = False
-                self.x[k], self.w[k] = x[keep], w[keep]
-                self.stats.merges += first.size
-
     def _time_step(self, t_end: float) -> float:
         """``CFL add_spacing / max|lambda|``, cut at the first meeting of two neighbours of one family
-        (not below a twentieth of that), at ``t_end`` and at the boundary laws' breakpoints."""
+        (not below a twentieth of that), at the next shock-shock or shock-wall meeting, at ``t_end``
+        and at the boundary laws' breakpoints."""
         chains = self._chains(self.x, self.w, self._shock_x())
         speeds = [self.system.speeds(self._invariants_at(k, self.x[k], self.w[k], chains))[k]
                   for k in range(self.system.families)]
@@ -309,7 +279,7 @@ class SystemCPM(ShockParticleMixin, WallMixin):
             meeting = [np.diff(x) / (lam[:-1] - lam[1:]) for x, lam in zip(self.x, speeds, strict=True)
                        if x.size > 1 and np.any(lam[:-1] > lam[1:])]
             first = min((float(np.min(m[m > 0], initial=np.inf)) for m in meeting), default=np.inf)
-        dt = min(dt, max(first, 0.05 * dt))
+        dt = min(dt, max(first, 0.05 * dt), self._event_time())
         dt = min(dt, t_end - self.time)
         for bc in (self.left, self.right):
             for b in bc.breakpoints:
@@ -344,28 +314,3 @@ class SystemCPM(ShockParticleMixin, WallMixin):
                 h, v = self.evaluate(np.array([float(probe)]))
                 samples.append((float(h[0]), float(v[0])))
         return samples
-
-    def particle_count(self) -> int:
-        """Regular plus shock particles."""
-        return sum(x.size for x in self.x) + len(self.shocks)
-
-    def integrals(self) -> tuple[float, float]:
-        """Mass ``int e^h dx`` and momentum ``int e^h v dx`` of the interpolant over the domain,
-        exact for piecewise-linear ``h`` and ``v`` between all nodes."""
-        chains = self._chains(self.x, self.w, self._shock_x())
-        cuts = np.unique(np.concatenate([c[0] for c in chains] + [[self.x_left, self.x_right]]))
-        cuts = cuts[(cuts >= self.x_left) & (cuts <= self.x_right)]
-        a, b = cuts[:-1], cuts[1:]
-        wa = np.array([interpolate_nodes(cx, cl, cr, cx.size, a, 1) for cx, cl, cr in chains])
-        wb = np.array([interpolate_nodes(cx, cl, cr, cx.size, b, -1) for cx, cl, cr in chains])
-        ha, va = self.system.primitive(wa)
-        hb, vb = self.system.primitive(wb)
-        d = hb - ha
-        small = np.abs(d) < 1e-6
-        safe = np.where(small, 1.0, d)
-        e1 = np.where(small, 1.0 + d / 2 + d * d / 6, np.expm1(safe) / safe)
-        e2 = np.where(small, 0.5 + d / 3 + d * d / 8, (np.exp(safe) * (safe - 1.0) + 1.0) / (safe * safe))
-        length = b - a
-        mass = np.sum(length * np.exp(ha) * e1)
-        momentum = np.sum(length * np.exp(ha) * (va * e1 + (vb - va) * e2))
-        return float(mass), float(momentum)

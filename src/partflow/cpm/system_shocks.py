@@ -55,7 +55,8 @@ class ShockParticleMixin:
         return None if found is None else float(found[1])
 
     def _update_shock(self, index: int, x: list[np.ndarray], w: list[np.ndarray], positions: np.ndarray) -> None:
-        """Incoming invariants from the nearest nodes, outgoing ones and speed from RH."""
+        """Incoming invariants from the nearest nodes, outgoing ones and speed from RH (the solve is
+        skipped when the incoming values did not change: the states already satisfy RH)."""
         shock = self.shocks[index]
         wl = shock.w_left.copy()
         wr = shock.w_right.copy()
@@ -66,16 +67,23 @@ class ShockParticleMixin:
             if j <= shock.family:
                 value = self._one_sided(j, x[j], w[j], index, positions, left=False)
                 wr[j] = wr[j] if value is None else value
+        if np.array_equal(wl, shock.w_left) and np.array_equal(wr, shock.w_right):
+            return
         shock.w_left, shock.w_right, shock.sigma = solve_shock(self.system, shock.family, wl, wr, shock.sigma)
 
     def _interact(self, old_x: list[np.ndarray], old_shock_x: np.ndarray, x: list[np.ndarray],
-                  w: list[np.ndarray], count: bool) -> tuple[list[np.ndarray], list[np.ndarray]]:
+                  w: list[np.ndarray], count: bool,
+                  paths: tuple[list[np.ndarray], float] | None = None) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """Shocks moved from ``old_shock_x`` to their present positions and particles from ``old_x``
         to ``x``: absorb each shock's own family that reached it, update the shock states, and
         reset the invariant of any other particle that crossed it to the value on its new side
         (repeated until the reset values stop changing, so that a reset particle can feed a
-        neighbouring shock)."""
+        neighbouring shock). With ``paths = (speeds at old_x, dt)`` a particle that crossed a shock
+        is placed on its broken path instead of the Heun average across the jump of its speed: to
+        the meeting point ``x_s(tau)`` at its old speed, then on at its speed in the state on the new
+        side, ``x = x_s(tau) + lambda_new (dt - tau)``."""
         x, w, old_x = list(x), [v.copy() for v in w], list(old_x)
+        speeds = None if paths is None else list(paths[0])
 
         def sides(j: int, shock: ShockParticle, before: float) -> tuple[np.ndarray, np.ndarray]:
             side_old = np.sign(old_x[j] - before)
@@ -91,25 +99,70 @@ class ShockParticleMixin:
             if count:
                 self.stats.absorbed += int((~keep).sum())
             x[k], w[k], old_x[k] = x[k][keep], w[k][keep], old_x[k][keep]
+            if speeds is not None:
+                speeds[k] = speeds[k][keep]
         positions = self._shock_x()
+        crossings: list[np.ndarray] = []  # per family: particles that changed side of a shock (first sweep)
         for sweep in range(8):  # fixed point: reset particles can feed a neighbouring shock
             for index in range(len(self.shocks)):
                 self._update_shock(index, x, w, positions)
             change = 0.0
-            for shock, before in zip(self.shocks, old_shock_x, strict=True):
-                for j in range(self.system.families):
+            for j in range(self.system.families):
+                crossed = np.zeros(x[j].size, dtype=bool)
+                value = w[j].copy()
+                nearest = np.full(x[j].size, np.inf)
+                for shock, before in zip(self.shocks, old_shock_x, strict=True):
                     if j == shock.family:
                         continue
                     side_old, side_new = sides(j, shock, before)
-                    crossed = side_new != side_old
-                    value = np.where(side_new[crossed] > 0, shock.w_right[j], shock.w_left[j])
-                    change = max(change, float(np.max(np.abs(w[j][crossed] - value), initial=0.0)))
-                    w[j][crossed] = value
-                    if count and sweep == 0:
-                        self.stats.crossings += int(crossed.sum())
+                    distance = np.abs(x[j] - shock.x)
+                    # without paths: the value on the new side of the crossed shock nearest to the end
+                    closer = (side_new != side_old) & (distance < nearest)
+                    value[closer] = np.where(side_new[closer] > 0, shock.w_right[j], shock.w_left[j])
+                    nearest[closer] = distance[closer]
+                    crossed |= side_new != side_old
+                if sweep == 0:
+                    crossings.append(crossed)
+                crossed = crossings[j]
+                if paths is not None:
+                    for i in np.flatnonzero(crossed):
+                        walk = self._broken_path(j, old_x[j][i], speeds[j][i], old_shock_x, paths[1])
+                        if walk is not None:
+                            x[j][i], value[i] = walk
+                change = max(change, float(np.max(np.abs(w[j][crossed] - value[crossed]), initial=0.0)))
+                w[j][crossed] = value[crossed]
+                if count and sweep == 0:
+                    self.stats.crossings += int(crossed.sum())
             if change <= 1e-14:
                 break
         return x, w
+
+    def _broken_path(self, j: int, x0: float, speed: float, old_shock_x: np.ndarray,
+                     dt: float) -> tuple[float, float] | None:
+        """End point and value of a family-``j`` particle that starts the step at ``x0`` with ``speed``
+        and crosses shocks of other families, each moving on the straight line from ``old_shock_x``
+        to its present position: at every meeting (earliest first) it takes the value and the speed
+        of the state on the far side, exact for piecewise-constant states (``None`` if it meets none)."""
+        t, position, done, value = 0.0, x0, set(), None
+        lines = [(i, before, (shock.x - before) / dt) for i, (shock, before)
+                 in enumerate(zip(self.shocks, old_shock_x, strict=True)) if shock.family != j]
+        while True:
+            hit = None
+            for i, before, sigma in lines:
+                closing = speed - sigma
+                if i in done or closing == 0.0:
+                    continue
+                tau = (before + sigma * t - position) / closing + t  # meeting time from the step start
+                if t <= tau <= dt and (hit is None or tau < hit[0]):
+                    hit = (tau, i, sigma, closing)
+            if hit is None:
+                return None if value is None else (position + speed * (dt - t), value)
+            tau, i, sigma, closing = hit
+            shock = self.shocks[i]
+            position, t = old_shock_x[i] + sigma * tau, tau
+            state = shock.w_right if closing > 0.0 else shock.w_left
+            value, speed = float(state[j]), float(self.system.speeds(state[:, None])[j, 0])
+            done.add(i)
 
     def _form_shocks(self) -> None:
         """Crossed (or coincident and converging) neighbours of one family become a shock."""

@@ -4,8 +4,10 @@ to "Characteristic Analyses (3)" and "Shock Particle (1)").
 A system with ``m`` families exposes its Riemann invariants ``W`` (row ``k`` belongs to
 family ``k``, ordered by increasing speed), the speeds ``lambda_k(W)``, the source along the
 path, the conservation form ``U_t + F(U)_x = S`` (for shock particles and the finite-volume
-schemes) and the middle state of a Riemann problem (to split an initial discontinuity). A new
-system is a subclass that fills these in; :func:`solve_shock` works for any ``m``.
+schemes), the middle states of a Riemann problem (to split a discontinuity: an initial jump, or
+two shock particles that meet) and the wall state of a boundary Riemann problem (a shock that
+reaches a reservoir or a valve, a sudden valve closure). A new system is a subclass that fills
+these in; :func:`solve_shock` and :mod:`partflow.cpm.waves` work for any ``m``.
 
 The two 2x2 systems share the seed's invariants ``w- = (h - v)/2`` (row 0) and
 ``w+ = (h + v)/2`` (row 1), so ``h = w+ + w-``, ``v = w+ - w-``, and the friction source
@@ -20,8 +22,8 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from partflow.errors import PartflowError
-from partflow.exact.isothermal import isothermal_riemann
+from partflow.errors import InvalidArgumentError, PartflowError
+from partflow.exact.isothermal import isothermal_boundary_state, isothermal_riemann
 from partflow.validation import check_real
 
 
@@ -30,6 +32,9 @@ class CharacteristicSystem(ABC):
 
     families: int = 2
     name: str = "system"
+    #: families whose speed does not vary across their own waves: a jump there travels as a
+    #: coincident particle pair and never becomes a shock particle
+    linearly_degenerate: frozenset[int] = frozenset()
 
     @abstractmethod
     def invariants(self, h: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -71,6 +76,12 @@ class CharacteristicSystem(ABC):
     def riemann_middle(self, h_left: float, v_left: float, h_right: float,
                        v_right: float) -> list[tuple[float, float]]:
         """States between the waves of a Riemann problem: ``m - 1`` ``(h, v)`` pairs."""
+
+    @abstractmethod
+    def boundary_state(self, h_inside: float, v_inside: float, *, at_left: bool, head: float | None = None,
+                       velocity: float | None = None) -> tuple[float, float]:
+        """Boundary Riemann problem: the ``(h, v)`` at the wall reached from the interior state by one
+        wave of the entering family and satisfying the imposed ``head`` or ``velocity``."""
 
 
 class WaterHammerSystem(CharacteristicSystem):
@@ -139,6 +150,12 @@ class IsothermalSystem(WaterHammerSystem):
         solution = isothermal_riemann(h_left, v_left, h_right, v_right)
         return [(solution.h_star, solution.v_star)]
 
+    def boundary_state(self, h_inside: float, v_inside: float, *, at_left: bool, head: float | None = None,
+                       velocity: float | None = None) -> tuple[float, float]:
+        """The exact wave curves (:func:`~partflow.exact.isothermal.isothermal_boundary_state`)."""
+        return isothermal_boundary_state(h_inside, v_inside, side="left" if at_left else "right", head=head,
+                                         velocity=velocity)
+
 
 class LinearAcousticSystem(WaterHammerSystem):
     """Linear water hammer (seed system with ``|v| << 1``): ``h_t + v_x = 0``, ``v_t + h_x = -lambda v``;
@@ -146,6 +163,7 @@ class LinearAcousticSystem(WaterHammerSystem):
     travels as a coincident particle pair and never forms a shock particle."""
 
     name = "linear-acoustic"
+    linearly_degenerate = frozenset({0, 1})
 
     def speeds(self, w: np.ndarray) -> np.ndarray:
         return np.array([-np.ones_like(w[0]), np.ones_like(w[1])])
@@ -171,6 +189,20 @@ class LinearAcousticSystem(WaterHammerSystem):
         wp = 0.5 * (h_left + v_left)
         wm = 0.5 * (h_right - v_right)
         return [(wp + wm, wp - wm)]
+
+    def boundary_state(self, h_inside: float, v_inside: float, *, at_left: bool, head: float | None = None,
+                       velocity: float | None = None) -> tuple[float, float]:
+        """The leaving invariant is kept (``w-`` at the left end, ``w+`` at the right end) and the
+        entering one follows from ``h = w+ + w-`` or ``v = w+ - w-`` (seed "Boundary Condition")."""
+        if (head is None) == (velocity is None):
+            raise InvalidArgumentError("give exactly one of head and velocity")
+        w_out = 0.5 * (check_real("h_inside", h_inside) + (-1.0 if at_left else 1.0) * check_real("v_inside", v_inside))
+        if head is not None:
+            w_in = check_real("head", head) - w_out
+        else:
+            w_in = (1.0 if at_left else -1.0) * check_real("velocity", velocity) + w_out
+        w_minus, w_plus = (w_out, w_in) if at_left else (w_in, w_out)
+        return w_plus + w_minus, w_plus - w_minus
 
 
 def rankine_hugoniot_residual(system: CharacteristicSystem, w_left: np.ndarray, w_right: np.ndarray,

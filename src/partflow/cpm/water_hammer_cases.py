@@ -22,11 +22,13 @@ from partflow.fv.hyperbolic1d import SystemFVLaw, solve_fv
 from partflow.validation import check_choice, check_integer, check_real
 
 
-def reservoir_ghost(head: float) -> Callable[[np.ndarray, float], np.ndarray]:
-    """FV wall state at a reservoir: ``w-`` from the interior, ``h = h_B``, ``v = h_B - 2 w-``."""
+def reservoir_ghost(head: float, *, at_left: bool = True) -> Callable[[np.ndarray, float], np.ndarray]:
+    """FV wall state at a reservoir ``h = h_B``: the leaving invariant from the interior, ``w-`` at the
+    left end (``v = h_B - 2 w-``) or ``w+`` at the right end (``v = 2 w+ - h_B``)."""
     def ghost(w: np.ndarray, t: float) -> np.ndarray:
-        w_minus = 0.5 * (w[0] - w[1])
-        return np.array([head, head - 2.0 * w_minus])
+        if at_left:
+            return np.array([head, head - (w[0] - w[1])])
+        return np.array([head, w[0] + w[1] - head])
     return ghost
 
 
@@ -135,7 +137,7 @@ def _run_two_reservoirs(case: str, method: str, size: int, *, friction: float, i
         result = solve_fv(SystemFVLaw(system), lambda x: np.array([h_i * (1.0 - x), v_i + 0.0 * x]), x_left=0.0,
                           x_right=1.0, cells=size, t_end=t_end, scheme=method,
                           left=lambda w, t: reservoir_ghost(left.head(t))(w, t),
-                          right=lambda w, t: _outflow_head_ghost(right.head(t))(w, t))
+                          right=lambda w, t: reservoir_ghost(right.head(t), at_left=False)(w, t))
         x, (h, v) = result.centres, result.primitive
         count = size
     cpu = time.perf_counter() - start
@@ -169,13 +171,6 @@ def run_startup(method: str, size: int, *, h0: float = 1.0, friction: float = 1.
         "startup", method, size, friction=friction, initial=(0.0, 0.0), left=constant_head(h0), right=outlet,
         t_end=t_end, record=record, samples=samples,
         exact=lambda x: (h0 * (1.0 - x), np.full_like(x, h0 / friction)))
-
-
-def _outflow_head_ghost(head: float) -> Callable[[np.ndarray, float], np.ndarray]:
-    """FV wall state at a right-end reservoir: ``w+`` from the interior, ``h = h_B``, ``v = 2 w+ - h_B``."""
-    def ghost(w: np.ndarray, t: float) -> np.ndarray:
-        return np.array([head, w[0] + w[1] - head])
-    return ghost
 
 
 def valve_table(runs, *, v0: float, t_end: float, system: str = "linear", closure_time: float = 0.0,

@@ -6,15 +6,26 @@ from partflow.exact.burgers import (
     burgers_sine,
     burgers_sine_shock_time,
 )
-from partflow.exact.isothermal import IsothermalRiemannSolution, isothermal_riemann
+from partflow.exact.interactions import ShockInteraction, shock_collision, shock_reflection
+from partflow.exact.isothermal import (
+    IsothermalRiemannSolution,
+    isothermal_boundary_state,
+    isothermal_riemann,
+    isothermal_shock_partner,
+)
 from partflow.exact.water_hammer import linear_water_hammer
 
 __all__ = [
     "IsothermalRiemannSolution",
+    "ShockInteraction",
     "burgers_linear_profile",
     "burgers_riemann",
     "burgers_sine",
     "burgers_sine_shock_time",
+    "isothermal_boundary_state",
     "isothermal_riemann",
+    "isothermal_shock_partner",
     "linear_water_hammer",
+    "shock_collision",
+    "shock_reflection",
 ]

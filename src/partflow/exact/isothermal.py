@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from partflow.validation import check_finite_array, check_real
+from partflow.errors import InvalidArgumentError
+from partflow.validation import check_choice, check_finite_array, check_integer, check_real
 
 
 def _velocity_after_1_wave(h: float, h_left: float, v_left: float) -> float:
@@ -110,3 +111,63 @@ def isothermal_riemann(h_left: float, v_left: float, h_right: float, v_right: fl
     h_star = brentq(gap, lo, hi, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=500)
     v_star = _velocity_after_1_wave(h_star, hl, vl)
     return IsothermalRiemannSolution(hl, vl, hr, vr, float(h_star), float(v_star), x0)
+
+
+def isothermal_shock_partner(h_ahead: float, v_ahead: float, h_behind: float, family: int) -> tuple[float, float]:
+    """State behind a ``family``-shock (0: the 1-shock, 1: the 2-shock) running into ``(h_ahead, v_ahead)``.
+
+    Rankine-Hugoniot with Lax's condition (``h_behind > h_ahead``): a 2-shock has the state ahead on
+    its right, ``v_behind = v_ahead + 2 sinh((h_behind - h_ahead)/2)``, speed
+    ``v_ahead + e^{(h_behind - h_ahead)/2}``; a 1-shock has it on its left,
+    ``v_behind = v_ahead - 2 sinh((h_behind - h_ahead)/2)``, speed ``v_ahead - e^{(h_behind - h_ahead)/2}``.
+    Returns ``(v_behind, speed)``.
+    """
+    ha = check_real("h_ahead", h_ahead)
+    va = check_real("v_ahead", v_ahead)
+    hb = check_real("h_behind", h_behind, low=ha, low_open=True)
+    sign = -1.0 if check_integer("family", family, minimum=0, maximum=1) == 0 else 1.0
+    return va + sign * 2.0 * math.sinh(0.5 * (hb - ha)), va + sign * math.exp(0.5 * (hb - ha))
+
+
+def isothermal_boundary_state(h_inside: float, v_inside: float, *, side: str, head: float | None = None,
+                              velocity: float | None = None) -> tuple[float, float]:
+    """Boundary Riemann problem: the wall state reached from the interior state by one wave of the
+    family that enters the domain (the 2-wave at the ``"left"`` end, the 1-wave at the ``"right"`` end)
+    such that the imposed ``head`` (a reservoir, ``h = h_B``) or ``velocity`` (a valve or closed end,
+    ``v = v_B``) holds. At the right end the wall state lies on the 1-wave curve through the interior
+    state, ``v = phi_1(h)`` (decreasing), at the left end on the 2-wave curve ``v = phi_2(h)``
+    (increasing); a velocity gives ``h`` as the unique root (Brent). For a closed end (``v_B = 0``)
+    this is the middle state of the mirrored Riemann problem ``(h, v) | (h, -v)``. The wave must enter
+    the domain: the incoming characteristic speed at the wall must point inwards (subsonic flow).
+    Returns ``(h_wall, v_wall)``."""
+    hi = check_real("h_inside", h_inside)
+    vi = check_real("v_inside", v_inside)
+    side = check_choice("side", side, ("left", "right"))
+    if (head is None) == (velocity is None):
+        raise InvalidArgumentError("give exactly one of head and velocity")
+
+    def curve(h: float) -> float:
+        return _velocity_after_1_wave(h, hi, vi) if side == "right" else _velocity_before_2_wave(h, hi, vi)
+
+    if head is not None:
+        h_wall = check_real("head", head)
+        v_wall = curve(h_wall)
+    else:
+        v_wall = check_real("velocity", velocity)
+        sign = 1.0 if side == "right" else -1.0  # phi_1 decreases, phi_2 increases in h
+
+        def gap(h: float) -> float:
+            return sign * (curve(h) - v_wall)
+
+        lo, hi_h = hi - 1.0, hi + 1.0
+        while gap(lo) < 0.0:
+            lo -= 2.0 * (hi_h - lo)
+        while gap(hi_h) > 0.0:
+            hi_h += 2.0 * (hi_h - lo)
+        h_wall = float(brentq(gap, lo, hi_h, xtol=1e-15, rtol=4 * np.finfo(float).eps, maxiter=500))
+    inward = -1.0 if side == "right" else 1.0  # the entering family's speed v -+ 1 must point inwards
+    for name, v in (("wall", v_wall), ("interior", vi)):
+        if inward * (v + inward) <= 0.0:
+            raise InvalidArgumentError(f"the {name} velocity v = {v:g} at the {side} end is sonic or supersonic "
+                                       "(|v| < 1 needed): the reflected wave would not enter the domain")
+    return float(h_wall), float(v_wall)

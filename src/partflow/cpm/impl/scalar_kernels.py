@@ -25,7 +25,9 @@ STATUS_STEP_LIMIT = 4
 
 # counters[k]: 0 steps, 1 particle-updates, 2 additions, 3 merges, 4 non-conservative merges,
 # 5 shocks created, 6 particles absorbed by shocks, 7 shock-shock merges
-COUNTER_COUNT = 8
+COUNTER_NAMES = ("steps", "particle_updates", "additions", "merges", "nonconservative_merges", "shocks_created",
+                 "absorbed", "shock_merges")
+COUNTER_COUNT = len(COUNTER_NAMES)
 
 
 @njit(cache=True)

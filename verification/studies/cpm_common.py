@@ -1,0 +1,96 @@
+"""Shared pieces of the CPM studies: sweeps, fitted orders, the issue's particle/CPU targets, shock
+position checks and one report section per case (table, orders, L1 plot, profiles, x-t plot).
+
+The studies are in ``verification.studies.cpm`` (scalar laws), ``cpm_shocktubes``, ``cpm_water_hammer``
+and ``cpm_interactions``; this module registers none.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from partflow.convergence import observed_order  # noqa: E402
+from partflow.cpm.cases import sweep  # noqa: E402
+from partflow.cpm.plotting import plot_convergence, plot_profiles, plot_trajectory  # noqa: E402
+from verification.framework import Check, StudyContext, markdown_table  # noqa: E402
+
+FV_NOTE = ("FV: N uniform cells, CFL 0.8, Godunov (Burgers) / Roe (systems) upwind flux; UD with forward "
+           "Euler, Van Leer = MUSCL on the primitive variables with the Van Leer limiter and SSP-RK2.")
+
+
+def run_sweep(ctx: StudyContext, runner, sizes: dict[str, list[int]], label: str,
+              collect: list | None = None) -> tuple[pd.DataFrame, dict]:
+    """:func:`partflow.cpm.cases.sweep` with the runner's progress bar."""
+    return sweep(runner, sizes, lambda items: ctx.cases(items, label), collect)
+
+
+def fitted_orders(frame: pd.DataFrame, finest: int = 3) -> dict[str, float]:
+    """Least-squares L1 order per method over the ``finest`` levels (``nan`` if an error is at round-off)."""
+    out = {}
+    for method, group in frame.groupby("method"):
+        errors = group["L1"].to_numpy()
+        if np.all(errors > 1e-13) and errors.size >= 2:
+            out[method] = observed_order(1.0 / group["N (initial)"].to_numpy(dtype=float), errors,
+                                         finest=min(finest, errors.size))
+        else:
+            out[method] = float("nan")
+    return out
+
+
+def fewer_particles_checks(study: str, frame: pd.DataFrame, case: str) -> tuple[list[Check], str]:
+    """Target: CPM reaches Van Leer's finest L1 with >= 10x fewer particles, in less CPU time."""
+    vl = frame[frame.method == "vanleer"].sort_values("N (initial)").iloc[-1]
+    cpm = frame[(frame.method == "cpm") & (frame.L1 <= vl.L1)].sort_values("size (final)")
+    if cpm.empty:
+        ratio, cpu_ratio, size = 0.0, float("inf"), float("nan")
+    else:
+        best = cpm.iloc[0]
+        ratio = float(vl["N (initial)"] / best["size (final)"])
+        cpu_ratio = float(best["CPU s"] / vl["CPU s"])
+        size = int(best["size (final)"])
+    text = (f"{case}: Van Leer's finest L1 = {vl.L1:.3e} with {int(vl['N (initial)'])} cells "
+            f"({vl['CPU s']:.3g} s); CPM reaches it with {size} particles (final count, shock "
+            f"particles included), ratio {ratio:.1f}, CPU ratio CPM/Van Leer {cpu_ratio:.3g}.")
+    checks = [
+        Check(study, f"{case}: Van Leer cells / CPM particles at equal L1", ratio, 10.0, float("inf"),
+              "issue target: at least 10x fewer particles than Van Leer's cells"),
+        Check(study, f"{case}: CPU time CPM / Van Leer at equal L1", cpu_ratio, 0.0, 1.0,
+              "issue target: lower CPU time than Van Leer (single thread)"),
+    ]
+    return checks, text
+
+
+def shock_check(study: str, frame: pd.DataFrame, case: str, length: float) -> Check:
+    """Issue target: the finest CPM shock position error below 1e-3 of the domain length."""
+    cpm = frame[frame.method == "cpm"].sort_values("N (initial)")
+    return Check(study, f"{case}: CPM shock position error / L (finest)",
+                 float(cpm["shock position error"].iloc[-1]) / length, 0.0, 1e-3,
+                 "issue target: below 1e-3 of the domain length")
+
+
+def case_section(ctx: StudyContext, stem: str, title: str, runner, sizes: dict[str, list[int]], *,
+                 labels: tuple[str, ...] = ("u",), fit_cpm: bool = True, record_size: int | None = None,
+                 record_options: dict | None = None, record: int = 40,
+                 collect: list | None = None) -> tuple[pd.DataFrame, dict[str, float], str]:
+    """Sweep one case; table, observed orders, L1 plot, profiles and an x-t trajectory plot (``record``
+    frames of the CPM run with ``record_size`` particles, seed "Particle Trajectory"); every run's
+    result is appended to ``collect`` if given."""
+    frame, finest = run_sweep(ctx, runner, sizes, stem, collect)
+    orders = fitted_orders(frame)
+    shown = {k: v for k, v in orders.items() if fit_cpm or k != "cpm"}
+    groups = {m: (g["size (final)"].to_numpy(), g["L1"].to_numpy()) for m, g in frame.groupby("method")}
+    conv = plot_convergence(groups, ctx.figure_dir / f"cpm_{stem}_l1.png", title=title)
+    prof = plot_profiles(list(finest.values()), ctx.figure_dir / f"cpm_{stem}_profile.png", title=title,
+                         labels=labels)
+    size = record_size or sizes["cpm"][0]
+    traj = plot_trajectory(runner("cpm", size, record=record, **(record_options or {})).trajectory,
+                           ctx.figure_dir / f"cpm_{stem}_xt.png", title=f"CPM particles, {title} (N = {size})")
+    fitted = ", ".join(f"{k} {v:.2f}" for k, v in shown.items())
+    text = (markdown_table(frame) + "\n\nObserved orders (least squares over the 3 finest levels, h = 1/N): "
+            + fitted + f"\n\n![L1]({ctx.figure_link(conv)}) "
+            f"![profiles]({ctx.figure_link(prof)}) ![x-t]({ctx.figure_link(traj)})")
+    return frame, orders, text

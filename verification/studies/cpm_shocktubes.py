@@ -1,0 +1,139 @@
+"""Verification study of the CPM for the isothermal system: the seed's shock tubes (slides "Shock
+Tube Problem (1)-(3)") against the exact Riemann solution and the UD and Van Leer schemes, from the
+exactly split jump and from ramp data, where CPM has to form its shocks itself.
+
+Ramp start: the jump is replaced by a linear ramp over ``0.5 +- w``. Those data are ``O(w)`` from the
+Riemann data in L1, and by the L1 stability of the system so is their exact solution: its shock is
+displaced (the ramp carries a different mass and momentum than the jump, ``int e^h`` of a ramp in
+``h`` is not that of the jump) and its fan is not centred at 0.5. Against the Riemann solution any
+solver of the ramp data is therefore at best first order in ``w``, whatever its own accuracy; the
+study measures this offset with a reference of the same data (Van Leer on many cells) and compares
+CPM with both.
+"""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+from partflow.convergence import observed_order  # noqa: E402
+from partflow.cpm.system_cases import SHOCK_TUBES, ramp_table, run_shock_tube  # noqa: E402
+from partflow.exact import isothermal_riemann  # noqa: E402
+from verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register  # noqa: E402
+from verification.studies.cpm_common import (  # noqa: E402
+    FV_NOTE,
+    case_section,
+    fewer_particles_checks,
+    shock_check,
+)
+
+FIXED_WIDTH = 0.05
+
+
+def _reference_cells(ctx: StudyContext) -> int:
+    return 8000 if ctx.full else 1600
+
+
+@register("cpm_shocktubes", report="cpm")
+def shock_tube_study(ctx: StudyContext) -> StudyResult:
+    """Seed "Shock Tube Problem (1)-(3)" for the isothermal system."""
+    name = "cpm_shocktubes"
+    fv_sizes = [50, 100, 200, 400, 800] + ([1600, 3200] if ctx.full else [])
+    sizes = {"cpm": [6, 11, 21], "upwind": fv_sizes, "vanleer": fv_sizes}
+    md = [("Set-up: h_t + v h_x + v_x = 0, v_t + v v_x + h_x = 0 on [0, 1], jump at x = 0.5, t = 0.25 "
+           "(no wave reaches an end), free ends. CPM: N particles per family on a uniform grid, "
+           "add_spacing = 1/(N-1), merge_spacing = add_spacing/10 (equal values only), Heun steps at CFL 0.5 "
+           "on add_spacing; the initial jump is split into one wave per family with the Riemann middle "
+           "state (shock particle if Lax holds, otherwise a coincident pair that opens into the fan); "
+           "after that, shock states come from the incoming invariants and Rankine-Hugoniot (Newton), "
+           "and fans fill by midpoint additions. L1 = int |h - h_e| + |v - v_e| dx. " + FV_NOTE),
+          ("Caveat: because the initial jump is split with the exact middle state and both invariants "
+           "are piecewise linear in every wave, CPM is exact up to round-off on these Riemann problems; "
+           "its errors below are round-off, so no CPM order is fitted.")]
+    checks: list[Check] = []
+    tables = {}
+    for tube, states in SHOCK_TUBES.items():
+        label = "({:g}, {:g} | {:g}, {:g})".format(*states)
+        frame, orders, text = case_section(ctx, tube, f"shock tube {label}, t = 0.25",
+                                           lambda m, n, t=tube, **kw: run_shock_tube(t, m, n, **kw), sizes,
+                                           labels=("h", "v"), fit_cpm=False, record_size=11)
+        tables[tube] = frame
+        md.append(f"### {tube} {label}\n\n{text}")
+        c, text = fewer_particles_checks(name, frame, tube)
+        checks += c
+        if any(s is not None for s in isothermal_riemann(*states, 0.5).shock_speeds):
+            checks.append(shock_check(name, frame, tube, 1.0))
+        r = run_shock_tube(tube, "cpm", sizes["cpm"][-1])
+        jump = abs(math.exp(states[0]) - math.exp(states[2])) + 1.0
+        checks.append(Check(name, f"{tube}: CPM mass balance error / ([rho] 1e-3)",
+                            abs(r.extra["mass_balance"]) / (jump * 1e-3), 0.0, 1.0,
+                            "with constant end states d/dt int e^h = F_L - F_R exactly; a shock displaced "
+                            "by d < 1e-3 (the position target) changes the mass by at most [rho] d"))
+        checks.append(Check(name, f"{tube}: CPM momentum balance error / ([rho v] + [rho]) 1e-3",
+                            abs(r.extra["momentum_balance"]) / (jump * 1e-3 * 2.0), 0.0, 1.0,
+                            "same argument for the momentum e^h v (jump bounded by [rho] + [rho v])"))
+        md.append(text + f" CPM mass balance {r.extra['mass_balance']:.2e}, momentum balance "
+                  f"{r.extra['momentum_balance']:.2e} (N = {sizes['cpm'][-1]}).")
+        md.append(_ramp_section(ctx, name, tube, checks))
+    md.append(_fixed_width_section(ctx))
+    md.append(checks_table(checks))
+    return StudyResult(name, "cpm", "CPM for the isothermal system: shock tubes", "\n\n".join(md), checks,
+                       tables, {"fv_sizes": fv_sizes})
+
+
+def _ramp_section(ctx: StudyContext, name: str, tube: str, checks: list[Check]) -> str:
+    """Ramp start with half-width 1/(N-1): errors against the Riemann solution and against the
+    reference of the same data; the first-order check and the shock-position targets."""
+    cells = _reference_cells(ctx)
+    sizes = [21, 41, 81] + ([161, 321] if ctx.full else [])
+    ramp = ramp_table(tube, ctx.cases(sizes, f"shock {tube} ramp"), reference_cells=cells)
+    order = observed_order(1.0 / ramp["N (initial)"].to_numpy(dtype=float), ramp["L1"].to_numpy(), finest=3)
+    last = ramp.iloc[-1]
+    n = int(last["N (initial)"])
+    own = run_shock_tube(tube, "vanleer", cells).l1  # the reference scheme's own error on the jump data
+    ratio = last["reference L1"] / last["L1 vs reference"]
+    text = (f"Ramp start (jump replaced by a linear ramp over 0.5 +- 1/(N-1); CPM forms its shocks where "
+            f"particles of one family cross; reference: Van Leer on {cells} cells from the same ramp data, whose "
+            f"own L1 error on the jump data is {own:.3e}; CPM transports invariants and is not conservative by "
+            f"construction, so the balances are shown): observed order against the Riemann solution {order:.2f}. "
+            f"At N = {n} the reference differs from the Riemann solution by L1 = {last['reference L1']:.3e} (the "
+            f"data offset, plus the reference's own error) and CPM differs from the reference by "
+            f"{last['L1 vs reference']:.3e} (CPM's error plus the reference's): the data offset is {ratio:.2g} "
+            "times that" + (", so the first order against the Riemann solution is the data's." if ratio > 3.0
+                            else "; the reference is too coarse to separate the two here."))
+    if last["shocks"]:
+        text += (f" The reference's shock lies {last['reference shock offset']:.3e} from the Riemann shock, "
+                 f"CPM's {last['shock position error']:.3e} from it and {last['shock error vs reference']:.3e} "
+                 "from the reference's.")
+    checks.append(Check(name, f"{tube}: CPM (ramp start) observed order", order, 0.8, float("inf"),
+                        "the ramp data are O(h) from the Riemann data in L1 and the CPM adds no "
+                        "larger error, so at least first order"))
+    if last["shocks"]:
+        checks.append(Check(name, f"{tube}: CPM (ramp start) shock position error vs Riemann / L (finest)",
+                            float(last["shock position error"]), 0.0, 1e-3,
+                            "issue target; against the Riemann solution it is bounded below by the offset of "
+                            "the exact solution of the ramp data (column reference shock offset, O(ramp width))",
+                            target=True))
+        checks.append(Check(name, f"{tube}: CPM (ramp start) shock position error vs reference / L (finest)",
+                            float(last["shock error vs reference"]), 0.0, 1e-3,
+                            f"issue target against the solution of the data CPM was given, approximated by Van "
+                            f"Leer on {cells} cells (which locates its shocks to about half a cell)",
+                            target=True))
+    return text + "\n\n" + markdown_table(ramp)
+
+
+def _fixed_width_section(ctx: StudyContext) -> str:
+    """tube1 from a ramp of fixed half-width: CPM against the reference of those data as N grows."""
+    cells = _reference_cells(ctx)
+    sizes = [21, 41, 81] + ([161, 321] if ctx.full else [])
+    frame = ramp_table("tube1", ctx.cases(sizes, "shock tube1 fixed ramp"), reference_cells=cells,
+                       fixed_width=FIXED_WIDTH)
+    columns = ["N (initial)", "size (final)", "L1", "shock position error", "L1 vs reference",
+               "shock error vs reference", "mass balance", "momentum balance", "CPU s"]
+    return (f"### tube1 from a ramp of fixed half-width {FIXED_WIDTH:g}\n\nWith the data fixed, the error "
+            "against the Riemann solution stalls at the data offset while CPM approaches the reference "
+            f"(Van Leer, {cells} cells, same data) until the reference's own error dominates:\n\n"
+            + markdown_table(frame[columns]))
