@@ -12,9 +12,12 @@ PYTHON = "3.11"
 
 def _environment() -> dict[str, str]:
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    # One BLAS thread: OpenBLAS threads contend with numba's pool on small vectors.
+    # One BLAS thread: OpenBLAS threads contend with numba's pool on small vectors. A passive OpenMP
+    # wait policy: spinning idle workers of numba's omp layer slowed 2-thread MPPM steps 3-4x on the
+    # shared 2-core machine (94-144 ms against 33 ms per 128^2 cavity step, benchmarks/conftest.py).
     return {"NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS", str(cores)), "MPLBACKEND": "Agg",
-            "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS", "1")}
+            "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS", "1"),
+            "OMP_WAIT_POLICY": os.environ.get("OMP_WAIT_POLICY", "PASSIVE")}
 
 
 @nox.session(python=PYTHON)

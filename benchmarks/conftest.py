@@ -1,13 +1,24 @@
-"""Benchmark fixtures: thread-count control and particle clouds cached per size."""
+"""Benchmark fixtures: thread-count control and particle clouds cached per size.
 
-from functools import lru_cache
+numba's OpenMP threading layer keeps idle workers spinning between parallel regions by default;
+on a machine whose cores are shared with other jobs the spinning worker competes with the main
+thread's serial work, and a 2-thread MPPM step measured 2-3x slower than a 1-thread one. The
+suite therefore asks for sleeping workers (``OMP_WAIT_POLICY=PASSIVE``) unless the environment
+already sets a policy; every threaded benchmark records the policy in its ``extra_info``.
+"""
 
-import numba
-import numpy as np
-import pytest
+import os
 
-from partflow.arrangements import perturbed_lattice
-from partflow.operators import Box
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # read by libgomp when numba first loads it
+
+from functools import lru_cache  # noqa: E402
+
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from partflow.arrangements import perturbed_lattice  # noqa: E402
+from partflow.operators import Box  # noqa: E402
 
 #: Particle counts of the operator benchmarks (1e4, 1e5, 1e6 particles: n_C^2 with n_C = 100, 316, 1000).
 SIDES = (100, 316, 1000)
@@ -22,12 +33,13 @@ def cloud(side: int) -> tuple[np.ndarray, float, Box]:
 
 
 @pytest.fixture(params=[1, 2], ids=lambda t: f"threads{t}")
-def threads(request):
+def threads(request, benchmark):
     """Run the benchmark with 1 and with 2 numba threads (capped at what the machine has)."""
     wanted = min(request.param, numba.config.NUMBA_NUM_THREADS)
     if wanted < request.param:
         pytest.skip(f"only {numba.config.NUMBA_NUM_THREADS} numba thread(s) available")
     previous = numba.get_num_threads()
     numba.set_num_threads(wanted)
+    benchmark.extra_info["omp_wait_policy"] = os.environ.get("OMP_WAIT_POLICY", "")
     yield wanted
     numba.set_num_threads(previous)

@@ -3,13 +3,15 @@
 Run: ``pytest benchmarks/test_mppm_benchmarks.py --benchmark-only``. Each benchmark evolves the 128^2
 cavity (Re 1000, 1 particle per cell, re = 3.1 h_p, about 30 neighbours) for 40 steps from rest first
 so the cloud is no longer a lattice, then times one piece of a step. ``extra_info`` carries the
-particle count, so particle-steps per second = particles / mean time.
+particle count, so particle-steps per second = particles / mean time. The full step and its two
+largest parts run with 1 and 2 numba threads (the ``threads`` fixture).
 """
 
 import numpy as np
 import pytest
 
 from partflow.mppm.cavity import CavityCase, setup
+from partflow.mppm.interpolation import face_velocities
 from partflow.mppm.solver import Settings, run
 
 MESH = 128
@@ -22,13 +24,13 @@ def evolved(request):
     return stepper, state
 
 
-def test_full_step(benchmark, evolved):
+def test_full_step(benchmark, evolved, threads):
     stepper, state = evolved
-    benchmark.extra_info["particles"] = int(state.positions.shape[0])
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
     benchmark.pedantic(stepper.advance, args=(state,), rounds=10, iterations=1, warmup_rounds=1)
 
 
-def test_diffusion_operator(benchmark, evolved):
+def test_diffusion_operator(benchmark, evolved, threads):
     """Assembly of the PS/SD Laplacian of the moved cloud plus the semi-implicit solve (the seed's 'diffusion')."""
     stepper, state = evolved
     dt = 0.5 / MESH
@@ -36,8 +38,20 @@ def test_diffusion_operator(benchmark, evolved):
     def diffusion():
         return stepper.diffuse(state.velocities, stepper.laplacian(state.positions), dt, state.step, state.time)
 
-    benchmark.extra_info["particles"] = int(state.positions.shape[0])
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
     benchmark.pedantic(diffusion, rounds=10, iterations=1, warmup_rounds=1)
+
+
+def test_face_interpolation(benchmark, evolved, threads):
+    """The weighted interpolation of particle (and wall) velocities to every open face."""
+    stepper, state = evolved
+    problem = stepper.problem
+    cloud = np.concatenate([state.positions, problem.walls.positions])
+    values = np.concatenate([state.velocities, problem.walls.velocities])
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
+    benchmark.pedantic(face_velocities, args=(problem.mesh, cloud, values, problem.influence_radius,
+                                              problem.closed_u, problem.closed_v),
+                       rounds=10, iterations=1, warmup_rounds=1)
 
 
 def test_pressure_solve(benchmark, evolved):

@@ -14,8 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 from partflow.errors import InvalidArgumentError
-from partflow.mppm.impl.kernels import bilinear_gradient, bin_particles, weighted_interpolation
+from partflow.mppm.impl.kernels import bilinear_gradient, weighted_interpolation
 from partflow.mppm.mesh import PressureMesh
+from partflow.operators.box import Box
+from partflow.operators.neighbours import cell_list
 from partflow.validation import check_finite_array, check_real
 
 
@@ -42,10 +44,9 @@ def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.
     if vals.shape[0] != pos.shape[0] or vals.ndim > 2 or (vals.ndim == 2 and vals.shape[1] != 2):
         raise InvalidArgumentError(f"values has shape {vals.shape}, expected ({pos.shape[0]},) or ({pos.shape[0]}, 2)")
     vals2 = np.c_[vals, np.zeros_like(vals)] if column else vals
-    low, cell, ncx, ncy = cell_grid(lower, upper, radius)
-    order, start = bin_particles(pos, low, cell, ncx, ncy)
+    cells = cell_list(pos, radius, Box(tuple(lower), tuple(upper), (False, False)))
     out = np.empty((pts.shape[0], 2))
-    weighted_interpolation(pts, pos, vals2, radius, low, cell, ncx, ncy, order, start, out)
+    weighted_interpolation(pts, vals2[cells.order], radius, cells, out)
     if np.isnan(out[:, 0]).any():
         bad = int(np.flatnonzero(np.isnan(out[:, 0]))[0])
         raise InvalidArgumentError(f"point {tuple(pts[bad])} has no particle within re = {radius:g}; "

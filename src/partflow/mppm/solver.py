@@ -182,7 +182,7 @@ class Stepper:
         speed = max(self.problem.velocity_scale, float(np.abs(state.velocities).max(initial=0.0)))
         dt = self.settings.dt or convective_time_step(self.problem.spacing, speed, self.settings.cfl)
         if self.settings.scheme == "explicit":
-            limit = explicit_diffusion_limit(laplacian[: state.positions.shape[0]], self.problem.viscosity)
+            limit = explicit_diffusion_limit(laplacian, self.problem.viscosity, rows=state.positions.shape[0])
             if self.settings.dt is not None and dt > limit:
                 raise InvalidArgumentError(
                     f"dt = {dt:g} exceeds the explicit diffusion limit {limit:g} of this cloud "

@@ -15,10 +15,11 @@ The diffusion number is ``D = nu dt / h_p^2``.
 
 from __future__ import annotations
 
-import numpy as np
 import scipy.sparse as sp
 
-from partflow.validation import check_real
+from partflow.errors import InvalidArgumentError
+from partflow.mppm.impl.diffusion import max_row_abs_sum
+from partflow.validation import check_integer, check_real
 
 
 def convective_time_step(spacing: float, speed: float, cfl: float) -> float:
@@ -28,11 +29,16 @@ def convective_time_step(spacing: float, speed: float, cfl: float) -> float:
     return c * h / max(check_real("speed", speed, low=0.0), 1e-12)
 
 
-def explicit_diffusion_limit(laplacian: sp.csr_matrix, viscosity: float) -> float:
-    """Gershgorin bound ``2 / (nu max_i (|L_ii| + sum_{j != i} |L_ij|))`` for explicit diffusion."""
+def explicit_diffusion_limit(laplacian: sp.spmatrix, viscosity: float, rows: int | None = None) -> float:
+    """Gershgorin bound ``2 / (nu max_i (|L_ii| + sum_{j != i} |L_ij|))`` for explicit diffusion
+    (seed slide "Projection method", step 1), over the first ``rows`` rows (default: all), e.g.
+    the fluid rows of a fluid + wall Laplacian."""
     nu = check_real("viscosity", viscosity, low=0.0, low_open=True)
-    row_abs = np.asarray(abs(laplacian).sum(axis=1)).ravel()
-    return 2.0 / (nu * float(row_abs.max()))
+    if not sp.issparse(laplacian):
+        raise InvalidArgumentError(f"laplacian must be a scipy.sparse matrix, got {type(laplacian).__name__}")
+    matrix = laplacian.tocsr()
+    count = matrix.shape[0] if rows is None else check_integer("rows", rows, minimum=1, maximum=matrix.shape[0])
+    return 2.0 / (nu * max_row_abs_sum(matrix.indptr, matrix.data, count))
 
 
 def diffusion_number(viscosity: float, dt: float, spacing: float) -> float:

@@ -14,7 +14,7 @@ import scipy.sparse as sp
 
 from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError
 from partflow.operators.box import Box
-from partflow.operators.impl.neighbour_kernels import build_cell_list, count_neighbours
+from partflow.operators.impl.neighbour_kernels import count_neighbours
 from partflow.operators.impl.operator_kernels import (
     STATUS_OK,
     STATUS_TOO_FEW_NEIGHBOURS,
@@ -22,7 +22,7 @@ from partflow.operators.impl.operator_kernels import (
     particle_smoothing_kernel,
     smoothing_difference_kernel,
 )
-from partflow.operators.neighbours import _cells_per_dim, _check_cloud, _check_radius
+from partflow.operators.neighbours import _check_cloud, _check_radius, cell_list
 from partflow.validation import check_choice, check_finite_array, check_real
 
 METHODS = ("ps", "sd")
@@ -130,10 +130,8 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
     if not (laplacian or gradient):
         raise InvalidArgumentError("at least one of laplacian and gradient must be True")
     n, d = pts.shape
-    periodic = np.asarray(box.periodic)
-    cells_per_dim = _cells_per_dim(box, radius, n)
-    cells = build_cell_list(pts, np.asarray(box.lower), box.lengths, periodic, cells_per_dim)
-    indptr = count_neighbours(pts, radius, box.lengths, periodic, cells_per_dim, cells)
+    cells = cell_list(pts, radius, box)
+    indptr = count_neighbours(pts, radius, cells)
     op_indptr = operator_indptr(indptr)
     nnz = int(op_indptr[-1])
     op_indices = np.empty(nnz, dtype=np.int32)
@@ -142,13 +140,12 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
     status = np.empty(n, dtype=np.int64)
     condition = None
     if chosen == "ps":
-        particle_smoothing_kernel(pts, radius, box.lengths, periodic, cells_per_dim, cells, op_indptr, op_indices,
-                                  laplacian, gradient, lap_data, grad_data, status)
+        particle_smoothing_kernel(pts, radius, cells, op_indptr, op_indices, laplacian, gradient, lap_data,
+                                  grad_data, status)
     else:
         condition = np.empty(n)
-        smoothing_difference_kernel(pts, radius, box.lengths, periodic, cells_per_dim, cells, op_indptr,
-                                    op_indices, laplacian, gradient, kappa_max, lap_data, grad_data, condition,
-                                    status)
+        smoothing_difference_kernel(pts, radius, cells, op_indptr, op_indices, laplacian, gradient, kappa_max,
+                                    lap_data, grad_data, condition, status)
     counts = np.diff(indptr)
     _raise_degenerate(status, np.asarray(positions, dtype=float), counts, chosen, condition, kappa_max, radius)
 

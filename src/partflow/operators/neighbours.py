@@ -6,7 +6,14 @@ import numpy as np
 
 from partflow.errors import InvalidArgumentError
 from partflow.operators.box import Box
-from partflow.operators.impl.neighbour_kernels import cell_coordinates, neighbour_csr
+from partflow.operators.impl.neighbour_kernels import (
+    CellList,
+    build_cell_list,
+    cell_coordinates,
+    counting_sort_by_cell,
+    neighbour_csr,
+    wrap_periodic,
+)
 from partflow.validation import check_finite_array, check_real
 
 
@@ -23,18 +30,14 @@ def _check_cloud(positions: object, box: Box, minimum: int = 1) -> np.ndarray:
             f"expected shape (n, {box.dimension})")
     if pts.shape[0] < minimum:
         raise InvalidArgumentError(f"positions holds {pts.shape[0]} particle(s); at least {minimum} are needed")
-    if any(box.periodic):
-        pts = pts.copy()
     for k in range(box.dimension):
-        if box.periodic[k]:
-            pts[:, k] = box.lower[k] + np.mod(pts[:, k] - box.lower[k], box.lengths[k])
-            pts[:, k] = np.where(pts[:, k] >= box.upper[k], box.lower[k], pts[:, k])
-            continue
         low, high = pts[:, k].min(), pts[:, k].max()
-        if low < box.lower[k] or high > box.upper[k]:
+        if not box.periodic[k] and (low < box.lower[k] or high > box.upper[k]):
             raise InvalidArgumentError(
                 f"positions[:, {k}] spans [{low:g}, {high:g}], outside the bounded box range "
                 f"[{box.lower[k]:g}, {box.upper[k]:g}]")
+    if any(box.periodic):
+        pts = wrap_periodic(pts, np.asarray(box.lower), np.asarray(box.upper), np.asarray(box.periodic))
     return pts
 
 
@@ -48,13 +51,38 @@ def _check_radius(re: object, box: Box) -> float:
 
 
 def _cells_per_dim(box: Box, re: float, count: int) -> np.ndarray:
-    """Cells of side >= re per direction, capped at about one particle per cell.
+    """Cells of side >= re per direction (the cells of :func:`spatial_order`), capped at about one
+    particle per cell.
 
     Larger cells are always correct (only more candidates are scanned); the cap keeps the cell
     table O(n) however small re is.
     """
     cap = max(1, int(np.ceil(count ** (1.0 / box.dimension))))
     return np.minimum(np.maximum(1.0, np.floor(box.lengths / re)), cap).astype(np.int64)
+
+
+#: Neighbour-search cells per re: columns (x) at least re wide, so a query scans three of them,
+#: and rows (y) about re/4 high, so the run it scans in each column hugs the disc of radius re
+#: (about 57 candidates for 30 neighbours; see :mod:`partflow.operators.impl.neighbour_kernels`).
+COLUMNS_PER_RE = 1
+ROWS_PER_RE = 4
+
+
+def _search_grid(box: Box, re: float, count: int) -> np.ndarray:
+    """Cells per direction of the neighbour-search grid: columns of width >= re/COLUMNS_PER_RE and
+    (2-D) rows of height >= re/ROWS_PER_RE, capped at about 2 cells per particle (any size is
+    correct; the cap keeps the cell table O(n) however small re is)."""
+    side = max(1, int(np.ceil(count ** (1.0 / box.dimension))))
+    per_re = np.array([COLUMNS_PER_RE, ROWS_PER_RE][: box.dimension], dtype=float)
+    caps = np.array([side, 2 * side][: box.dimension], dtype=float)
+    return np.minimum(np.maximum(1.0, np.floor(box.lengths * per_re / re)), caps).astype(np.int64)
+
+
+def cell_list(points: np.ndarray, re: float, box: Box) -> CellList:
+    """The neighbour-search cell list of ``points`` (already checked by :func:`_check_cloud`) for
+    queries of radius ``re``; shared by the operator kernels and the MPPM interpolation."""
+    return build_cell_list(points, np.asarray(box.lower), box.lengths, np.asarray(box.periodic),
+                           _search_grid(box, re, points.shape[0]))
 
 
 def neighbour_lists(positions: np.ndarray, re: float, box: Box) -> tuple[np.ndarray, np.ndarray]:
@@ -66,7 +94,7 @@ def neighbour_lists(positions: np.ndarray, re: float, box: Box) -> tuple[np.ndar
     pts = _check_cloud(positions, box)
     radius = _check_radius(re, box)
     return neighbour_csr(pts, radius, np.asarray(box.lower), box.lengths,
-                         np.asarray(box.periodic), _cells_per_dim(box, radius, pts.shape[0]))
+                         np.asarray(box.periodic), _search_grid(box, radius, pts.shape[0]))
 
 
 def spatial_order(positions: np.ndarray, cell_size: float, box: Box) -> np.ndarray:
@@ -80,4 +108,4 @@ def spatial_order(positions: np.ndarray, cell_size: float, box: Box) -> np.ndarr
     cells = _cells_per_dim(box, size, pts.shape[0])
     coords = cell_coordinates(pts, np.asarray(box.lower), box.lengths, np.asarray(box.periodic), cells)
     key = coords[:, 0] if box.dimension == 1 else coords[:, 0] * cells[1] + coords[:, 1]
-    return np.argsort(key, kind="stable")
+    return counting_sort_by_cell(key, int(np.prod(cells)))[0]

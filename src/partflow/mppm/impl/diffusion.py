@@ -1,7 +1,9 @@
 """Numba kernels of the MPPM intermediate (diffusion) step on an assembled CSR Laplacian.
 
 Rows ``0..nf-1`` of the Laplacian belong to fluid particles, columns ``nf..`` to wall particles.
-Written without BLAS so that OpenBLAS threads never compete with numba's thread pool.
+Written without BLAS so that OpenBLAS threads never compete with numba's thread pool. Every sum
+has a fixed order (explicit partial sums, or a reassociated loop that only loads), so a run is
+reproducible bit for bit however the arrays are placed in memory.
 """
 
 from __future__ import annotations
@@ -24,21 +26,54 @@ def explicit_diffusion(indptr, indices, data, nf, values, a, out):
         out[i, 1] = values[i, 1] + a * s1
 
 
+@nb.njit(cache=True, inline="always")
+def _row_dots(indptr, indices, data, i, x):
+    """``(sum_s L_is x[0, j], sum_s L_is x[1, j])`` over row ``i`` (``x`` zero beyond the fluid rows):
+    the row is read once for both components, each summed in four interleaved partial sums (a
+    30-term row is bound by the latency of the additions). Unsigned positions spare numba's
+    negative-index wrap-around on every load."""
+    one = np.uint64(1)
+    end = np.uint64(indptr[i + 1])
+    s = np.uint64(indptr[i])
+    a0 = a1 = a2 = a3 = 0.0
+    b0 = b1 = b2 = b3 = 0.0
+    while s + np.uint64(4) <= end:
+        d0, j0 = data[s], np.uint64(indices[s])
+        d1, j1 = data[s + one], np.uint64(indices[s + one])
+        d2, j2 = data[s + np.uint64(2)], np.uint64(indices[s + np.uint64(2)])
+        d3, j3 = data[s + np.uint64(3)], np.uint64(indices[s + np.uint64(3)])
+        a0 += d0 * x[0, j0]
+        a1 += d1 * x[0, j1]
+        a2 += d2 * x[0, j2]
+        a3 += d3 * x[0, j3]
+        b0 += d0 * x[1, j0]
+        b1 += d1 * x[1, j1]
+        b2 += d2 * x[1, j2]
+        b3 += d3 * x[1, j3]
+        s += np.uint64(4)
+    while s < end:
+        j0 = np.uint64(indices[s])
+        a0 += data[s] * x[0, j0]
+        b0 += data[s] * x[1, j0]
+        s += one
+    return (a0 + a1) + (a2 + a3), (b0 + b1) + (b2 + b3)
+
+
 @nb.njit(cache=True)
 def _apply(indptr, indices, data, nf, a, x, out):
-    """``out = (I - a L_ff) x`` (serial: called once or twice per iteration, where a parallel region's
-    start-up and a descheduled thread on a shared machine cost more than the loop)."""
+    """``out[k] = (I - a L_ff) x[k]`` for both components of ``x`` (``(2, n)``, wall entries zero).
+
+    Serial: a mat-vec streams the whole matrix from memory, so reading it once for both components
+    pays more than a second thread, whose parallel region a shared machine may not schedule."""
     for i in range(nf):
-        acc = 0.0
-        for s in range(indptr[i], indptr[i + 1]):
-            j = indices[s]
-            if j < nf:
-                acc += data[s] * x[j]
-        out[i] = x[i] - a * acc
+        s0, s1 = _row_dots(indptr, indices, data, i, x)
+        out[0, i] = x[0, i] - a * s0
+        out[1, i] = x[1, i] - a * s1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy", fastmath={"reassoc"})
 def _dot(x, y):
+    """``x . y`` in SIMD lanes (a loop that only loads, so the reassociated sum is reproducible)."""
     acc = 0.0
     for i in range(x.size):
         acc += x[i] * y[i]
@@ -46,82 +81,148 @@ def _dot(x, y):
 
 
 @nb.njit(cache=True)
-def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter):
-    """Jacobi-preconditioned BiCGSTAB for ``(I - a L_ff) x = b``; returns iterations (-1: no convergence)."""
-    r = np.empty(nf)
-    _apply(indptr, indices, data, nf, a, x, r)
-    for i in range(nf):
-        r[i] = b[i] - r[i]
-    tol = rtol * max(np.sqrt(_dot(b, b)), 1e-300)
-    if np.sqrt(_dot(r, r)) <= tol:
-        return 0
+def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, iterations):
+    """Jacobi-preconditioned BiCGSTAB for ``(I - a L_ff) x[k] = b[k]``, both components in lockstep.
+
+    Each component keeps its own scalars and stops on its own (``iterations[k]``: its iteration
+    count, -1 if it did not converge); its arithmetic is that of a solo solve. The vector updates
+    carry the dot products that follow them; the preconditioned vectors y, z have length n with
+    zero wall entries, so the mat-vec needs no test for wall columns.
+    """
+    n = indptr.size - 1
+    r = np.empty((2, nf))
+    y = np.zeros((2, n))
+    z = np.zeros((2, n))
+    p = np.zeros((2, nf))
+    v = np.zeros((2, nf))
+    t = np.empty((2, nf))
+    y[:, :nf] = x
+    _apply(indptr, indices, data, nf, a, y, r)
+    tol = np.empty(2)
+    rho = np.ones(2)
+    alpha = np.ones(2)
+    omega = np.ones(2)
+    rho_new = np.empty(2)
+    active = np.ones(2, dtype=np.bool_)
+    for k in range(2):
+        rr = 0.0
+        bb = 0.0
+        for i in range(nf):
+            r[k, i] = b[k, i] - r[k, i]
+            rr += r[k, i] * r[k, i]
+            bb += b[k, i] * b[k, i]
+        tol[k] = rtol * max(np.sqrt(bb), 1e-300)
+        rho_new[k] = rr
+        iterations[k] = 0
+        active[k] = np.sqrt(rr) > tol[k]
     r_hat = r.copy()
-    p = np.zeros(nf)
-    v = np.zeros(nf)
-    y = np.empty(nf)
-    z = np.empty(nf)
-    t = np.empty(nf)
-    rho = 1.0
-    alpha = 1.0
-    omega = 1.0
     for it in range(1, maxiter + 1):
-        rho_new = _dot(r_hat, r)
-        if rho_new == 0.0:
-            return -1
-        beta = (rho_new / rho) * (alpha / omega)
-        for i in range(nf):
-            p[i] = r[i] + beta * (p[i] - omega * v[i])
-            y[i] = diag_inv[i] * p[i]
+        for k in range(2):
+            if active[k] and rho_new[k] == 0.0:
+                active[k] = False
+                iterations[k] = -1
+            if not active[k]:
+                continue
+            beta = (rho_new[k] / rho[k]) * (alpha[k] / omega[k])
+            for i in range(nf):
+                p[k, i] = r[k, i] + beta * (p[k, i] - omega[k] * v[k, i])
+                y[k, i] = diag_inv[i] * p[k, i]
+        if not active.any():
+            return
         _apply(indptr, indices, data, nf, a, y, v)
-        alpha = rho_new / _dot(r_hat, v)
-        for i in range(nf):
-            x[i] += alpha * y[i]
-            r[i] -= alpha * v[i]
-        if np.sqrt(_dot(r, r)) <= tol:
-            return it
-        for i in range(nf):
-            z[i] = diag_inv[i] * r[i]
+        for k in range(2):
+            if not active[k]:
+                continue
+            alpha[k] = rho_new[k] / _dot(r_hat[k], v[k])
+            rr = 0.0
+            for i in range(nf):
+                x[k, i] += alpha[k] * y[k, i]
+                r[k, i] -= alpha[k] * v[k, i]
+                rr += r[k, i] * r[k, i]
+            if np.sqrt(rr) <= tol[k]:
+                active[k] = False
+                iterations[k] = it
+                continue
+            for i in range(nf):
+                z[k, i] = diag_inv[i] * r[k, i]
+        if not active.any():
+            return
         _apply(indptr, indices, data, nf, a, z, t)
-        tt = _dot(t, t)
-        omega = _dot(t, r) / tt if tt > 0.0 else 0.0
-        for i in range(nf):
-            x[i] += omega * z[i]
-            r[i] -= omega * t[i]
-        if np.sqrt(_dot(r, r)) <= tol:
-            return it
-        if omega == 0.0:
-            return -1
-        rho = rho_new
-    return -1
+        for k in range(2):
+            if not active[k]:
+                continue
+            tt = 0.0
+            tr = 0.0
+            for i in range(nf):
+                tt += t[k, i] * t[k, i]
+                tr += t[k, i] * r[k, i]
+            omega[k] = tr / tt if tt > 0.0 else 0.0
+            rr = 0.0
+            rho[k] = rho_new[k]
+            rn = 0.0
+            for i in range(nf):
+                x[k, i] += omega[k] * z[k, i]
+                r[k, i] -= omega[k] * t[k, i]
+                rr += r[k, i] * r[k, i]
+                rn += r_hat[k, i] * r[k, i]
+            rho_new[k] = rn
+            if np.sqrt(rr) <= tol[k]:
+                active[k] = False
+                iterations[k] = it
+            elif omega[k] == 0.0:
+                active[k] = False
+                iterations[k] = -1
+    for k in range(2):
+        if active[k]:
+            iterations[k] = -1
+
+
+@nb.njit(cache=True)
+def _setup(indptr, indices, data, nf, values, a):
+    """One pass over the fluid rows: ``1 / (1 - a L_ii)`` and the right-hand sides
+    ``b_k = u_k + a L_fw u_w,k`` of both components (rows of ``b``)."""
+    diag_inv = np.empty(nf)
+    b = np.empty((2, nf))
+    for i in range(nf):
+        d = 1.0
+        acc0 = 0.0
+        acc1 = 0.0
+        for s in range(indptr[i], indptr[i + 1]):
+            j = indices[s]
+            if j == i:
+                d -= a * data[s]
+            elif j >= nf:
+                acc0 += data[s] * values[j, 0]
+                acc1 += data[s] * values[j, 1]
+        diag_inv[i] = 1.0 / d
+        b[0, i] = values[i, 0] + a * acc0
+        b[1, i] = values[i, 1] + a * acc1
+    return diag_inv, b
 
 
 @nb.njit(cache=True)
 def implicit_diffusion(indptr, indices, data, nf, values, a, rtol, maxiter, out):
-    """Solve ``(I - a L_ff) u* = u + a L_fw u_w`` per component (``out`` holds the initial guess u).
+    """Semi-implicit intermediate step (seed slide "Projection method", step 1, with ``a = dt nu``):
+    solve ``(I - a L_ff) u* = u + a L_fw u_w`` for both components (``out`` holds the initial
+    guess u and receives u*) by BiCGSTAB to the relative residual ``rtol``.
 
-    Returns the largest iteration count over the two components (-1 if one did not converge).
+    Returns the larger iteration count of the two components (-1 if one did not converge).
     """
-    diag_inv = np.empty(nf)
-    for i in range(nf):
-        d = 1.0
+    diag_inv, b = _setup(indptr, indices, data, nf, values, a)
+    x = np.ascontiguousarray(out.T)
+    iterations = np.empty(2, dtype=np.int64)
+    _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, iterations)
+    out[:, :] = x.T
+    return -1 if iterations.min() < 0 else iterations.max()
+
+
+@nb.njit(cache=True)
+def max_row_abs_sum(indptr, data, rows):
+    """``max_i sum_j |L_ij|`` over the first ``rows`` rows of a CSR matrix (rows summed in order)."""
+    largest = 0.0
+    for i in range(rows):
+        acc = 0.0
         for s in range(indptr[i], indptr[i + 1]):
-            if indices[s] == i:
-                d -= a * data[s]
-        diag_inv[i] = 1.0 / d
-    worst = 0
-    for k in range(2):
-        b = np.empty(nf)
-        for i in range(nf):
-            acc = 0.0
-            for s in range(indptr[i], indptr[i + 1]):
-                j = indices[s]
-                if j >= nf:
-                    acc += data[s] * values[j, k]
-            b[i] = values[i, k] + a * acc
-        x = out[:, k].copy()
-        its = _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter)
-        out[:, k] = x
-        if its < 0:
-            return -1
-        worst = max(worst, its)
-    return worst
+            acc += abs(data[s])
+        largest = max(largest, acc)
+    return largest

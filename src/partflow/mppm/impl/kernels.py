@@ -5,7 +5,9 @@ Interpolation (seed slide "Pressure equation", facial velocity interpolation):
     f(x) = sum_p f_p w(|x_p - x|, re) / sum_p w(|x_p - x|, re),   w(r, re) = re/r - 1 (r < re).
 
 ``w`` is singular at r = 0; distances are floored at ``1e-9 re`` so a particle sitting on the
-point dominates instead of dividing by zero. Points are scanned through a cell list of side re.
+point dominates instead of dividing by zero. Each point scans the particles of the neighbour-search
+cell list (:func:`partflow.operators.impl.neighbour_kernels.candidate_ranges`); the close-pair test
+of particle management uses a plain cell list of side ``>=`` the minimum distance.
 """
 
 from __future__ import annotations
@@ -13,7 +15,13 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from partflow.operators.impl.neighbour_kernels import counting_sort_by_cell
+from partflow.operators.impl.neighbour_kernels import (
+    CHUNK,
+    candidate_ranges,
+    counting_sort_by_cell,
+    range_capacity,
+    reach_of,
+)
 
 
 @nb.njit(cache=True, inline="always")
@@ -34,37 +42,55 @@ def bin_particles(positions, lower, cell_size, ncx, ncy):
     return counting_sort_by_cell(cell, ncx * ncy)
 
 
+@nb.njit(cache=True, error_model="numpy", fastmath={"reassoc"})
+def _slice_sums(sorted_positions, values, first, end, ox, oy, re, floor):
+    """``(sum w, sum w u, sum w v)`` over the sorted particles ``first:end`` at offset ``(ox, oy)``
+    from the point (a loop without stores, so its sums run in SIMD lanes reproducibly)."""
+    wsum = 0.0
+    acc0 = 0.0
+    acc1 = 0.0
+    for s in range(first, end):
+        dx = sorted_positions[s, 0] + ox
+        dy = sorted_positions[s, 1] + oy
+        dist = np.sqrt(dx * dx + dy * dy)
+        w = re / max(dist, floor) - 1.0 if dist < re else 0.0
+        wsum += w
+        acc0 += w * values[s, 0]
+        acc1 += w * values[s, 1]
+    return wsum, acc0, acc1
+
+
 @nb.njit(cache=True, parallel=True)
-def weighted_interpolation(points, positions, values, re, lower, cell_size, ncx, ncy, order, start, out):
-    """``out[m] = sum_p values[p] w_pm / sum_p w_pm`` for 2-component ``values``; NaN if no particle
-    lies within re. The cell size must be at least re."""
+def weighted_interpolation(points, values, re, cells, out):
+    """``out[m] = sum_p values[p] w_pm / sum_p w_pm`` over the particles within re of ``points[m]``
+    (NaN if there is none). ``cells`` is the cell list of the particles and ``values`` (two
+    components) is in its sorted order."""
     floor = 1e-9 * re
-    for m in nb.prange(points.shape[0]):
-        x = points[m, 0]
-        y = points[m, 1]
-        cx, cy = _cell_of(x, y, lower, cell_size, ncx, ncy)
-        wsum = 0.0
-        acc0 = 0.0
-        acc1 = 0.0
-        for ix in range(max(cx - 1, 0), min(cx + 2, ncx)):
-            for iy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                c = ix * ncy + iy
-                for s in range(start[c], start[c + 1]):
-                    p = order[s]
-                    dx = positions[p, 0] - x
-                    dy = positions[p, 1] - y
-                    r = np.sqrt(dx * dx + dy * dy)
-                    if r < re:
-                        w = re / max(r, floor) - 1.0
-                        wsum += w
-                        acc0 += w * values[p, 0]
-                        acc1 += w * values[p, 1]
-        if wsum > 0.0:
-            out[m, 0] = acc0 / wsum
-            out[m, 1] = acc1 / wsum
-        else:
-            out[m, 0] = np.nan
-            out[m, 1] = np.nan
+    reach = reach_of(re, cells)
+    sorted_positions = cells.sorted_positions
+    m = points.shape[0]
+    for ch in nb.prange((m + CHUNK - 1) // CHUNK):
+        capacity = range_capacity(reach, cells)
+        ranges = np.empty((capacity, 2), dtype=np.int64)
+        shifts = np.empty((capacity, 2))
+        for q in range(ch * CHUNK, min(m, (ch + 1) * CHUNK)):
+            x = points[q, 0]
+            y = points[q, 1]
+            wsum = 0.0
+            acc0 = 0.0
+            acc1 = 0.0
+            for r in range(candidate_ranges(x, y, reach, cells, ranges, shifts)):
+                w, a0, a1 = _slice_sums(sorted_positions, values, ranges[r, 0], ranges[r, 1], shifts[r, 0] - x,
+                                        shifts[r, 1] - y, re, floor)
+                wsum += w
+                acc0 += a0
+                acc1 += a1
+            if wsum > 0.0:
+                out[q, 0] = acc0 / wsum
+                out[q, 1] = acc1 / wsum
+            else:
+                out[q, 0] = np.nan
+                out[q, 1] = np.nan
 
 
 @nb.njit(cache=True, parallel=True)
@@ -77,15 +103,12 @@ def later_of_close_pairs(positions, min_distance, lower, cell_size, ncx, ncy, or
         cx, cy = _cell_of(x, y, lower, cell_size, ncx, ncy)
         found = False
         for ix in range(max(cx - 1, 0), min(cx + 2, ncx)):
-            for iy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-                c = ix * ncy + iy
-                for s in range(start[c], start[c + 1]):
-                    i = order[s]
-                    if i < j:
-                        dx = positions[i, 0] - x
-                        dy = positions[i, 1] - y
-                        if dx * dx + dy * dy < d2:
-                            found = True
+            # cells are numbered column by column, so the three cells of a column are one slice
+            for s in range(start[ix * ncy + max(cy - 1, 0)], start[ix * ncy + min(cy + 2, ncy)]):
+                i = order[s]
+                dx = positions[i, 0] - x
+                dy = positions[i, 1] - y
+                found |= (i < j) & (dx * dx + dy * dy < d2)
         out[j] = found
 
 

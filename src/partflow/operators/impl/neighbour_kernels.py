@@ -1,14 +1,37 @@
-"""Numba kernels of the cell-linked-list neighbour search.
+"""Numba kernels of the cell-linked-list neighbour search (1-D and 2-D, bounded or periodic).
 
-Particles are binned into cells of side >= re by a counting sort; each particle then scans
-the 3^d surrounding cells. Periodic directions use the minimum image. Output is CSR
-(``indptr``, ``indices``), self excluded, neighbours listed in cell order.
+Particles are binned by a counting sort into ``ncx x ncy`` cells numbered column by column
+(``c = cx * ncy + cy``; 1-D: ``ncy = 1``); the grid of :func:`partflow.operators.neighbours._search_grid`
+has columns at least re wide and rows about re/4 high. A query point at ``(x, y)`` scans the
+columns within re of it and, in each, only the run of rows that the disc of radius re crosses:
+with ``g`` the x-gap to the column, the rows that meet ``[y - e, y + e]``, ``e = sqrt(re^2 - g^2)``.
+Such a run is one contiguous slice of the sorted particles (two or three when it wraps a periodic
+direction), so the scan visits about 1.9x the neighbours in three slices, instead of the 2.9x
+of a 3 x 3 block of cells of side re in nine. Periodic directions use the
+minimum image: each wrapped column or run comes with the shift (+-length) that is added to its
+particles' coordinate, and since re < length/2 at most one image of a particle lies within re.
+Output is CSR (``indptr``, ``indices``), self excluded, neighbours in scan order.
 """
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numba as nb
 import numpy as np
+
+#: Relative and absolute (times the coordinate scale) widening of re when choosing the cells to
+#: scan, so that round-off in the coordinates can never drop a particle that passes r^2 <= re^2.
+REACH_RELATIVE = 1e-9
+REACH_ABSOLUTE = 1e-12
+
+#: The cell list of :func:`build_cell_list`. ``order[s]``: particle in sorted slot ``s``;
+#: ``slot[i]``: slot of particle ``i``; cell ``c`` holds slots ``start[c]:start[c+1]``;
+#: ``sorted_positions[s] = positions[order[s]]`` (``(n, 2)``, y = 0 in 1-D); ``lower``,
+#: ``lengths``, ``periodic`` and ``counts`` (cells per direction) have two entries (1-D: a
+#: single bounded row of length 1); ``slack`` is the absolute widening of the reach.
+CellList = namedtuple("CellList", ["order", "slot", "start", "sorted_positions", "lower", "lengths", "periodic",
+                                   "counts", "slack"])
 
 
 @nb.njit(cache=True)
@@ -18,16 +41,36 @@ def cell_coordinates(positions, lower, lengths, periodic, cells_per_dim):
     coords = np.empty((n, d), dtype=np.int64)
     for i in range(n):
         for k in range(d):
-            x = positions[i, k] - lower[k]
-            if periodic[k]:
-                x -= lengths[k] * np.floor(x / lengths[k])
-            c = int(np.floor(x / lengths[k] * cells_per_dim[k]))
-            if c < 0:
-                c = 0
-            elif c >= cells_per_dim[k]:
-                c = cells_per_dim[k] - 1
-            coords[i, k] = c
+            coords[i, k] = _cell_of(positions[i, k], lower[k], lengths[k], periodic[k], cells_per_dim[k])
     return coords
+
+
+@nb.njit(cache=True, inline="always")
+def _cell_of(x, lower, length, periodic, cells):
+    """Cell of coordinate ``x`` in one direction: ``floor((x - lower)/length * cells)``, wrapped or clipped."""
+    u = x - lower
+    if periodic:
+        u -= length * np.floor(u / length)
+    c = int(np.floor(u / length * cells))
+    return min(max(c, 0), cells - 1)
+
+
+@nb.njit(cache=True)
+def wrap_periodic(positions, lower, upper, periodic):
+    """Copy of ``positions`` with the periodic coordinates outside ``[lower, upper)`` wrapped into it
+    (``lower + (x - lower) mod length``, as ``numpy.mod``; a result that rounds up to ``upper``
+    becomes ``lower``)."""
+    out = positions.copy()
+    n, d = positions.shape
+    for k in range(d):
+        if not periodic[k]:
+            continue
+        length = upper[k] - lower[k]
+        for i in range(n):
+            if out[i, k] < lower[k] or out[i, k] >= upper[k]:
+                x = lower[k] + (out[i, k] - lower[k]) % length
+                out[i, k] = lower[k] if x >= upper[k] else x
+    return out
 
 
 @nb.njit(cache=True)
@@ -52,9 +95,7 @@ def counting_sort_by_cell(cell_index, cell_count):
 def _adjacent_cell(c, offset, ncell, length, periodic):
     """Cell ``c + offset`` in one direction and the shift to add to its particles' coordinate.
 
-    Returns ``(-1, 0.0)`` when the cell lies outside a bounded direction. In a periodic
-    direction the wrapped cell comes with a shift of +-length, so each image is tested on its
-    own; since re < length/2 at most one image of a particle lies within re.
+    Returns ``(-1, 0.0)`` when the cell lies outside a bounded direction; ``|offset| <= ncell``.
     """
     cc = c + offset
     if cc < 0:
@@ -70,79 +111,135 @@ def _adjacent_cell(c, offset, ncell, length, periodic):
 
 @nb.njit(cache=True)
 def build_cell_list(positions, lower, lengths, periodic, cells_per_dim):
-    """Bin particles into cells: ``(coords, order, start, sorted_positions, capacity)``.
-
-    ``sorted_positions[s] = positions[order[s]]`` so that the candidate loops read memory in
-    cell order; ``capacity`` bounds the candidates of any particle (the fullest 3^d block).
-    """
+    """Bin ``positions`` (``(n, d)``) into the ``cells_per_dim`` grid of the box; returns a :data:`CellList`."""
     n, d = positions.shape
-    coords = cell_coordinates(positions, lower, lengths, periodic, cells_per_dim)
-    ny = cells_per_dim[1] if d == 2 else 1
+    low = np.zeros(2)
+    length = np.ones(2)
+    wrap = np.zeros(2, dtype=np.bool_)
+    counts = np.ones(2, dtype=np.int64)
+    scale = 0.0
+    for k in range(d):
+        low[k], length[k], wrap[k], counts[k] = lower[k], lengths[k], periodic[k], cells_per_dim[k]
+        scale = max(scale, abs(lower[k]) + lengths[k])
     cell_index = np.empty(n, dtype=np.int64)
     for i in range(n):
-        cell_index[i] = coords[i, 0] * ny + (coords[i, 1] if d == 2 else 0)
-    cell_count = cells_per_dim[0] * ny
-    order, start = counting_sort_by_cell(cell_index, cell_count)
+        c = _cell_of(positions[i, 0], low[0], length[0], wrap[0], counts[0]) * counts[1]
+        if d == 2:
+            c += _cell_of(positions[i, 1], low[1], length[1], wrap[1], counts[1])
+        cell_index[i] = c
+    order, start = counting_sort_by_cell(cell_index, counts[0] * counts[1])
+    slot = np.empty(n, dtype=np.int64)
     sorted_positions = np.empty((n, 2))
     for s in range(n):
-        sorted_positions[s, 0] = positions[order[s], 0]
-        sorted_positions[s, 1] = positions[order[s], 1] if d == 2 else 0.0
-    occupancy = 0
-    for c in range(cell_count):
-        occupancy = max(occupancy, start[c + 1] - start[c])
-    capacity = occupancy * (3 if d == 1 else 9) + 1
-    return coords, order, start, sorted_positions, capacity
+        p = order[s]
+        slot[p] = s
+        sorted_positions[s, 0] = positions[p, 0]
+        sorted_positions[s, 1] = positions[p, 1] if d == 2 else 0.0
+    return CellList(order, slot, start, sorted_positions, low, length, wrap, counts, REACH_ABSOLUTE * scale)
 
 
 @nb.njit(cache=True)
-def neighbour_buffers(capacity):
-    """Scratch ``(j, x_j - x_i, y_j - y_i, r^2)`` arrays for one particle's candidates."""
-    return (np.empty(capacity, dtype=np.int64), np.empty(capacity), np.empty(capacity), np.empty(capacity))
+def reach_of(radius, cells):
+    """``radius`` widened by :data:`REACH_RELATIVE` and the cell list's absolute slack."""
+    return radius * (1.0 + REACH_RELATIVE) + cells.slack
+
+
+@nb.njit(cache=True)
+def range_capacity(reach, cells):
+    """Largest number of slices :func:`candidate_ranges` can return for ``reach``: one per column,
+    three (images -1, 0, +1) per column when y is periodic (re < period/2, so runs span < 2 periods)."""
+    columns = 2 * int(min(np.ceil(reach * cells.counts[0] / cells.lengths[0]), cells.counts[0])) + 1
+    return columns * (3 if cells.periodic[1] else 1)
 
 
 @nb.njit(cache=True, inline="always")
-def gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers, store=True):
-    """Neighbours of particle ``i`` within re (self excluded) into ``buffers``; returns their number.
+def candidate_ranges(x, y, reach, cells, ranges, shifts):
+    """Slices of sorted slots that hold every particle within ``reach`` of ``(x, y)``.
 
-    The buffers receive the index j, x_j - x_i and y_j - y_i (minimum image through the
-    periodic cell shifts) and the squared distance; ``store=False`` only counts.
+    Writes ``ranges[r] = (first, end)`` and the periodic image shift ``shifts[r] = (sx, sy)`` to add
+    to those particles' coordinates; returns the number of slices (at most :func:`range_capacity`).
+    ``(x, y)`` must lie in the box (periodic coordinates wrapped), as ``_check_cloud`` ensures.
     """
-    coords, order, start, sorted_positions, _ = cells
-    buf_j, buf_x, buf_y, buf_r2 = buffers
-    d = positions.shape[1]
-    ny = cells_per_dim[1] if d == 2 else 1
-    b_low = -1 if d == 2 else 0
-    b_high = 2 if d == 2 else 1
-    xi = positions[i, 0]
-    yi = positions[i, 1] if d == 2 else 0.0
+    # Every field is read once here: attribute reads inside the loops cost reference counting.
+    start = cells.start
+    ncx, ncy = cells.counts[0], cells.counts[1]
+    lx, ly = cells.lengths[0], cells.lengths[1]
+    wrap_x, wrap_y = cells.periodic[0], cells.periodic[1]
+    per_x = ncx / lx
+    per_y = ncy / ly
+    width = lx / ncx
+    u = x - cells.lower[0]
+    v = y - cells.lower[1]
+    cx = min(max(int(np.floor(u * per_x)), 0), ncx - 1)
+    kx = int(min(np.ceil(reach * per_x), ncx))
     count = 0
-    for a in range(-1, 2):
-        cx, sx = _adjacent_cell(coords[i, 0], a, cells_per_dim[0], lengths[0], periodic[0])
-        if cx < 0:
+    for a in range(-kx, kx + 1):
+        col, shift_x = _adjacent_cell(cx, a, ncx, lx, wrap_x)
+        if col < 0:
             continue
-        for b in range(b_low, b_high):
-            cy = 0
-            sy = 0.0
-            if d == 2:
-                cy, sy = _adjacent_cell(coords[i, 1], b, ny, lengths[1], periodic[1])
-                if cy < 0:
-                    continue
-            cell = cx * ny + cy
-            ox = sx - xi
-            oy = sy - yi
-            for s in range(start[cell], start[cell + 1]):
-                # Branch-free compaction: always write, advance only for a neighbour (the test is
-                # true for about a third of the candidates, so a branch would mispredict often).
-                dx = sorted_positions[s, 0] + ox
-                dy = sorted_positions[s, 1] + oy
-                r2 = dx * dx + dy * dy
-                j = order[s]
-                if store:
-                    buf_j[count] = j
-                    buf_x[count] = dx
-                    buf_y[count] = dy
-                    buf_r2[count] = r2
-                count += (r2 <= re2) & (j != i)
+        gap = max(max((cx + a) * width - u, u - (cx + a + 1) * width), 0.0)
+        if gap > reach:
+            continue
+        extent = min(np.sqrt(reach * reach - gap * gap), ly)
+        lo = int(np.floor((v - extent) * per_y))
+        hi = int(np.floor((v + extent) * per_y))
+        base = col * ncy
+        if not wrap_y:
+            lo = max(lo, 0)
+            hi = min(hi, ncy - 1)
+            if lo <= hi:
+                ranges[count, 0] = start[base + lo]
+                ranges[count, 1] = start[base + hi + 1]
+                shifts[count, 0] = shift_x
+                shifts[count, 1] = 0.0
+                count += 1
+            continue
+        for image in range(-1 if lo < 0 else 0, 2 if hi >= ncy else 1):
+            ranges[count, 0] = start[base + max(lo - image * ncy, 0)]
+            ranges[count, 1] = start[base + min(hi - image * ncy, ncy - 1) + 1]
+            shifts[count, 0] = shift_x
+            shifts[count, 1] = image * ly
+            count += 1
+    return count
+
+
+@nb.njit(cache=True)
+def scan_buffers(reach, cells, width):
+    """Per-thread scratch: slices and shifts for :func:`candidate_ranges` and ``(j, x_j - x_i,
+    y_j - y_i)`` for ``width - 1`` neighbours of one particle."""
+    capacity = range_capacity(reach, cells)
+    return (np.empty((capacity, 2), dtype=np.int64), np.empty((capacity, 2)),
+            np.empty(width, dtype=np.int64), np.empty(width), np.empty(width))
+
+
+@nb.njit(cache=True, inline="always")
+def gather_neighbours(i, positions, re, reach, cells, buffers, store=True):
+    """Neighbours of particle ``i`` within re (``r^2 <= re^2``, self excluded); returns their number.
+
+    With ``store`` the buffers receive the index j, x_j - x_i and y_j - y_i (minimum image through
+    the periodic shifts); the neighbour buffers need one slot more than the neighbours.
+    """
+    ranges, shifts, buf_j, buf_x, buf_y = buffers
+    order = cells.order
+    sorted_positions = cells.sorted_positions
+    xi = positions[i, 0]
+    yi = positions[i, 1] if positions.shape[1] == 2 else 0.0
+    own = cells.slot[i]
+    re2 = re * re
+    count = 0
+    for r in range(candidate_ranges(xi, yi, reach, cells, ranges, shifts)):
+        ox = shifts[r, 0] - xi
+        oy = shifts[r, 1] - yi
+        for s in range(ranges[r, 0], ranges[r, 1]):
+            # Branch-free compaction: always write, advance only for a neighbour (the test is
+            # true for about half of the candidates, so a branch would mispredict often).
+            dx = sorted_positions[s, 0] + ox
+            dy = sorted_positions[s, 1] + oy
+            if store:
+                buf_j[count] = order[s]
+                buf_x[count] = dx
+                buf_y[count] = dy
+            count += (dx * dx + dy * dy <= re2) & (s != own)
     return count
 
 
@@ -150,38 +247,47 @@ CHUNK = 256
 
 
 @nb.njit(cache=True, parallel=True)
-def count_neighbours(positions, re, lengths, periodic, cells_per_dim, cells):
+def count_neighbours(positions, re, cells):
     """``indptr`` of the neighbour lists (prefix sum of the neighbour counts)."""
     n = positions.shape[0]
     counts = np.zeros(n + 1, dtype=np.int64)
-    re2 = re * re
+    reach = reach_of(re, cells)
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
-        buffers = neighbour_buffers(cells[4])
+        buffers = scan_buffers(reach, cells, 1)
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            counts[i + 1] = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers,
-                                              False)
+            counts[i + 1] = gather_neighbours(i, positions, re, reach, cells, buffers, False)
     for i in range(n):
         counts[i + 1] += counts[i]
     return counts
 
 
+@nb.njit(cache=True)
+def max_row_length(indptr):
+    """Longest row of a CSR ``indptr``."""
+    longest = 0
+    for i in range(indptr.size - 1):
+        longest = max(longest, indptr[i + 1] - indptr[i])
+    return longest
+
+
 @nb.njit(cache=True, parallel=True)
-def _fill_neighbours(positions, re, lengths, periodic, cells_per_dim, cells, indptr, indices):
+def _fill_neighbours(positions, re, cells, indptr, indices):
     n = positions.shape[0]
-    re2 = re * re
+    width = max_row_length(indptr) + 1
+    reach = reach_of(re, cells)
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
-        buffers = neighbour_buffers(cells[4])
+        buffers = scan_buffers(reach, cells, width)
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            count = gather_neighbours(i, positions, re2, lengths, periodic, cells_per_dim, cells, buffers)
+            count = gather_neighbours(i, positions, re, reach, cells, buffers)
             for k in range(count):
-                indices[indptr[i] + k] = buffers[0][k]
+                indices[indptr[i] + k] = buffers[2][k]
 
 
 @nb.njit(cache=True)
 def neighbour_csr(positions, re, lower, lengths, periodic, cells_per_dim):
-    """CSR neighbour lists within ``re`` (self excluded) via a cell-linked list."""
+    """CSR neighbour lists within ``re`` (self excluded) via the cell list."""
     cells = build_cell_list(positions, lower, lengths, periodic, cells_per_dim)
-    indptr = count_neighbours(positions, re, lengths, periodic, cells_per_dim, cells)
+    indptr = count_neighbours(positions, re, cells)
     indices = np.empty(indptr[-1], dtype=np.int32)
-    _fill_neighbours(positions, re, lengths, periodic, cells_per_dim, cells, indptr, indices)
+    _fill_neighbours(positions, re, cells, indptr, indices)
     return indptr, indices

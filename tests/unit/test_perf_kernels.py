@@ -1,0 +1,212 @@
+"""The fast kernels against plain references: column-slice neighbour search, vectorised PS/SD
+assembly, BiCGSTAB diffusion, weighted interpolation and the close-pair test (issue 3)."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.spatial import cKDTree
+
+import partflow.operators.neighbours as neighbours
+from partflow.arrangements import perturbed_lattice
+from partflow.errors import InvalidArgumentError
+from partflow.mppm.impl.diffusion import implicit_diffusion
+from partflow.mppm.impl.kernels import bin_particles, later_of_close_pairs
+from partflow.mppm.interpolation import cell_grid, interpolate_to_points
+from partflow.mppm.time_stepping import explicit_diffusion_limit
+from partflow.operators import Box, build_operators, neighbour_lists, spatial_order
+from partflow.operators.impl.neighbour_kernels import wrap_periodic
+
+
+def _as_sets(indptr, indices):
+    return [set(indices[indptr[i]:indptr[i + 1]].tolist()) for i in range(indptr.size - 1)]
+
+
+@pytest.mark.parametrize("grid", [(1, 1), (1, 4), (2, 4), (3, 8)])
+@pytest.mark.parametrize("dimension", [1, 2])
+@pytest.mark.parametrize("periodic", [False, True])
+@pytest.mark.parametrize("re", [0.03, 0.2, 0.45])
+def test_every_search_grid_finds_the_kdtree_neighbours(monkeypatch, grid, dimension, periodic, re):
+    monkeypatch.setattr(neighbours, "COLUMNS_PER_RE", grid[0])
+    monkeypatch.setattr(neighbours, "ROWS_PER_RE", grid[1])
+    rng = np.random.default_rng(17)
+    pts = rng.random((300 if dimension == 2 else 100, dimension))
+    indptr, indices = neighbour_lists(pts, re, Box.unit(dimension, periodic))
+    tree = cKDTree(pts, boxsize=1.0 if periodic else None)
+    assert _as_sets(indptr, indices) == [set(p) - {i} for i, p in enumerate(tree.query_ball_point(pts, re))]
+
+
+def _reference_rows(pts, re, box, method):
+    """Dense PS/SD Laplacian and gradients, particle by particle with numpy (the seed's formulas)."""
+    n, d = pts.shape
+    lengths = box.lengths
+    tree = cKDTree(pts - np.asarray(box.lower), boxsize=lengths if all(box.periodic) else None)
+    lap = np.zeros((n, n))
+    grad = np.zeros((d, n, n))
+    kappa = np.full(n, np.nan)
+    for i in range(n):
+        j = np.array(sorted(set(tree.query_ball_point(pts[i] - np.asarray(box.lower), re)) - {i}))
+        delta = pts[j] - pts[i]
+        for k in range(d):
+            if box.periodic[k]:
+                delta[:, k] -= lengths[k] * np.round(delta[:, k] / lengths[k])
+        rho = np.sqrt((delta ** 2).sum(axis=1)) / re
+        w = np.where((rho > 0) & (rho < 1), 1.0 / np.where(rho > 0, rho, 1.0) - 1.0, 0.0)
+        if method == "ps":
+            lap[i, j] = 2 * d / w.sum() * w / (rho * re) ** 2
+            for k in range(d):
+                grad[k, i, j] = d / w.sum() * w * delta[:, k] / (rho * re) ** 2
+        else:
+            x = delta[:, 0] / re
+            y = delta[:, 1] / re if d == 2 else np.zeros_like(x)
+            g2, g4 = w / rho ** 2, w / rho ** 4
+            if d == 2:
+                tests = np.array([x * g2, y * g2, x * x * g4, x * y * g4, y * y * g4])
+                moments = np.array([x, y, x * x / 2, x * y, y * y / 2])
+            else:
+                tests, moments = np.array([x * g2, x * x * g4]), np.array([x, x * x / 2])
+            cmat = tests @ moments.T
+            inverse = np.linalg.inv(cmat)
+            kappa[i] = np.linalg.cond(cmat, 1)
+            lap[i, j] = ((inverse[2] + inverse[4]) if d == 2 else inverse[1]) @ tests / re ** 2
+            for k in range(d):
+                grad[k, i, j] = inverse[k] @ tests / re
+        lap[i, i] = -lap[i].sum()
+        for k in range(d):
+            grad[k, i, i] = -grad[k, i].sum()
+    return lap, grad, kappa
+
+
+@pytest.mark.parametrize("method", ["ps", "sd"])
+@pytest.mark.parametrize("dimension", [1, 2])
+@pytest.mark.parametrize("periodic", [False, True])
+def test_assembly_matches_the_dense_reference(method, dimension, periodic):
+    side = 12 if dimension == 2 else 40
+    pts = perturbed_lattice(side, 0.3, 2, dimension)
+    if not periodic:
+        pts = np.clip(pts, 0.0, 1.0)
+    box = Box.unit(dimension, periodic)
+    pts = np.mod(pts, 1.0) if periodic else pts
+    re = 3.1 / side
+    ops = build_operators(pts, re, method=method, box=box)
+    lap, grad, kappa = _reference_rows(pts, re, box, method)
+    scale = np.abs(lap).max(axis=1, keepdims=True)
+    np.testing.assert_allclose(ops.laplacian.toarray() / scale, lap / scale, rtol=0, atol=1e-12)
+    for k in range(dimension):
+        gscale = np.abs(grad[k]).max(axis=1, keepdims=True)
+        np.testing.assert_allclose(ops.gradient[k].toarray() / gscale, grad[k] / gscale, rtol=0, atol=1e-12)
+    if method == "sd":
+        np.testing.assert_allclose(ops.condition_number, kappa, rtol=1e-9)
+
+
+@pytest.mark.parametrize("method", ["ps", "sd"])
+def test_assembly_is_bitwise_reproducible_whatever_the_heap_holds(method):
+    """Loops that store never reassociate sums, so no run-time overlap check between buffers
+    (which depends on where the allocator put them) can change the order of summation."""
+    pts = perturbed_lattice(24, 0.4, 5, 2)
+    box = Box.unit(2, True)
+    first = build_operators(pts, 3.1 / 24, method=method, box=box)
+    rng = np.random.default_rng(0)
+    keep = []
+    for _ in range(60):
+        keep.append(np.empty(int(rng.integers(1, 4000))))
+        again = build_operators(pts.copy(), 3.1 / 24, method=method, box=box)
+        assert np.array_equal(again.laplacian.data, first.laplacian.data)
+        assert np.array_equal(again.gradient[0].data, first.gradient[0].data)
+
+
+def _cavity_laplacian():
+    """SD Laplacian of a jittered 20 x 20 cloud plus one layer of wall particles (fluid rows first)."""
+    fluid = np.clip(perturbed_lattice(20, 0.5, 3, 2), 0.02, 0.98)
+    t = (np.arange(20) + 0.5) / 20
+    walls = np.concatenate([np.c_[t, 0 * t], np.c_[t, 0 * t + 1], np.c_[0 * t, t], np.c_[0 * t + 1, t]])
+    ops = build_operators(np.concatenate([fluid, walls]), 3.1 / 20, method="sd", box=Box.unit(2, False),
+                          gradient=False)
+    return ops.laplacian, fluid.shape[0], walls.shape[0]
+
+
+def test_implicit_diffusion_matches_a_direct_solve():
+    lap, nf, nw = _cavity_laplacian()
+    rng = np.random.default_rng(1)
+    values = rng.standard_normal((nf + nw, 2))
+    a = 2e-4
+    out = values[:nf].copy()
+    iterations = implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, a, 1e-12, 500, out)
+    assert iterations > 0
+    system = (sp.eye(nf) - a * lap[:nf, :nf]).tocsc()
+    rhs = values[:nf] + a * (lap[:nf, nf:] @ values[nf:])
+    exact = np.column_stack([spla.spsolve(system, rhs[:, k]) for k in range(2)])
+    np.testing.assert_allclose(out, exact, rtol=0, atol=1e-10 * np.abs(exact).max())
+    again = values[:nf].copy()
+    implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values.copy(), a, 1e-12, 500, again)
+    assert np.array_equal(again, out)
+
+
+def test_lockstep_components_stop_on_their_own():
+    """A component that is already solved stays put while the other iterates exactly as it would alone."""
+    lap, nf, nw = _cavity_laplacian()
+    values = np.zeros((nf + nw, 2))
+    values[:, 0] = np.random.default_rng(5).standard_normal(nf + nw)
+    out = values[:nf].copy()
+    iterations = implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, 0.01, 1e-10, 500, out)
+    assert iterations > 0 and np.all(out[:, 1] == 0.0)
+    both = values.copy()
+    both[:, 1] = both[:, 0]
+    twin = both[:nf].copy()
+    implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, both, 0.01, 1e-10, 500, twin)
+    assert np.array_equal(twin[:, 0], out[:, 0]) and np.array_equal(twin[:, 1], out[:, 0])
+    assert implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, 0.01, 1e-14, 1, values[:nf].copy()) == -1
+
+
+def test_explicit_diffusion_limit_is_the_gershgorin_bound_of_the_chosen_rows():
+    lap, nf, _ = _cavity_laplacian()
+    row_abs = np.asarray(abs(lap[:nf]).sum(axis=1)).ravel()
+    assert explicit_diffusion_limit(lap, 0.01, rows=nf) == 2.0 / (0.01 * float(row_abs.max()))
+    assert explicit_diffusion_limit(lap[:nf], 0.01) == explicit_diffusion_limit(lap, 0.01, rows=nf)
+    assert explicit_diffusion_limit(lap.tocoo(), 0.01) == explicit_diffusion_limit(lap, 0.01)
+    with pytest.raises(InvalidArgumentError, match="rows = 0"):
+        explicit_diffusion_limit(lap, 0.01, rows=0)
+    with pytest.raises(InvalidArgumentError, match="scipy.sparse"):
+        explicit_diffusion_limit(lap.toarray(), 0.01)
+
+
+def test_interpolation_matches_all_pairs():
+    rng = np.random.default_rng(2)
+    positions = rng.random((900, 2))
+    values = rng.standard_normal((900, 2))
+    points = np.concatenate([rng.random((200, 2)), [[0.0, 0.0], [1.0, 0.5], [0.5, 1.0]]])
+    re = 0.09
+    got = interpolate_to_points(points, positions, values, re, (0.0, 0.0), (1.0, 1.0))
+    dist = np.sqrt(((points[:, None, :] - positions[None, :, :]) ** 2).sum(axis=2))
+    w = np.where(dist < re, re / np.maximum(dist, 1e-9 * re) - 1.0, 0.0)
+    np.testing.assert_allclose(got, (w @ values) / w.sum(axis=1)[:, None], rtol=1e-12, atol=1e-14)
+
+
+def test_close_pair_test_matches_all_pairs():
+    rng = np.random.default_rng(3)
+    positions = np.concatenate([rng.random((400, 2)), rng.random((40, 2)) * 0.01 + 0.5])
+    h, d_min = 1.0 / 20, 0.4 / 20
+    low, cell, ncx, ncy = cell_grid((0.0, 0.0), (1.0, 1.0), h)
+    order, start = bin_particles(positions, low, cell, ncx, ncy)
+    got = np.empty(positions.shape[0], dtype=bool)
+    later_of_close_pairs(positions, d_min, low, cell, ncx, ncy, order, start, got)
+    dist = np.sqrt(((positions[:, None, :] - positions[None, :, :]) ** 2).sum(axis=2))
+    earlier = np.tril(np.ones_like(dist, dtype=bool), k=-1)  # [j, i]: i < j
+    np.testing.assert_array_equal(got, (earlier & (dist < d_min)).any(axis=1))
+
+
+def test_spatial_order_is_the_stable_sort_by_cell():
+    rng = np.random.default_rng(4)
+    pts = np.floor(rng.random((2000, 2)) * 40) / 40  # many particles on cell edges
+    order = spatial_order(pts, 0.1, Box.unit(2, False))
+    cells = np.minimum(np.floor(pts / 1.0 * 10).astype(int), 9)  # the kernel: floor((x - lower) / length * cells)
+    np.testing.assert_array_equal(order, np.argsort(cells[:, 0] * 10 + cells[:, 1], kind="stable"))
+
+
+def test_wrap_periodic_wraps_only_outside_coordinates_like_numpy_mod():
+    pts = np.array([[-0.25, 0.5], [1.0, 3.75], [0.3, -1e-18], [2.5, 0.999999]])
+    wrapped = wrap_periodic(pts, np.zeros(2), np.ones(2), np.array([True, False]))
+    expected = pts.copy()
+    expected[:, 0] = np.mod(pts[:, 0], 1.0)
+    np.testing.assert_array_equal(wrapped, expected)
+    assert wrapped[2, 1] == -1e-18  # bounded direction untouched
