@@ -122,3 +122,14 @@ def test_fv_step_bad_arguments(kwargs):
     arguments = {"reynolds": 100.0, "t_end": 1.0, **kwargs}
     with pytest.raises(InvalidArgumentError):
         solve_step_fv(StepGeometry(6), arguments.pop("reynolds"), **arguments)
+
+
+def test_fv_step_continues_from_a_result():
+    geometry = StepGeometry(6, downstream=8.0)
+    straight = solve_step_fv(geometry, 100.0, t_end=3.0)
+    first = solve_step_fv(geometry, 100.0, t_end=1.5)
+    continued = solve_step_fv(geometry, 100.0, t_end=3.0, initial=first)
+    assert continued.time == pytest.approx(3.0) and continued.steps > first.steps
+    assert np.abs(continued.u_face - straight.u_face).max() < 1e-3  # only the cut at t = 1.5 differs
+    with pytest.raises(InvalidArgumentError, match="shapes"):
+        solve_step_fv(StepGeometry(8, downstream=8.0), 100.0, t_end=3.0, initial=first)

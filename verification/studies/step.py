@@ -27,6 +27,7 @@ from verification.studies.step_common import (
     SETUP_FV,
     SETUP_GEOMETRY,
     SETUP_MPPM,
+    STEADY_END,
     armaly,
     armaly_at,
     fv_run,
@@ -67,15 +68,16 @@ def study_fv(ctx: StudyContext) -> StudyResult:
     for re in ctx.cases(reynolds, "step FV"):
         values = {}
         for n in meshes:
-            result = fv_run(root, n, re)
+            at_100 = fv_run(root, n, re)
+            result = fv_run(root, n, re, t_end=STEADY_END)
             sep = result.separation
             values[n] = sep.x1
             inflow, outflow = result.u_face[0].sum(), result.u_face[-1].sum()
             divergence = float(np.abs(result.mesh.divergence(result.u_face, result.v_face)).max())
-            rows.append({"Re": re, "n_h": n, "cells": int(result.mesh.fluid.sum()), "x1/S": sep.x1,
-                         "Armaly x1/S": armaly_at(re), "rel. diff.": _relative(sep.x1, armaly_at(re)),
-                         "x4/S": sep.x4, "x5/S": sep.x5, "t reached": result.time, "steps": result.steps,
-                         "residual": result.residual})
+            rows.append({"Re": re, "n_h": n, "cells": int(result.mesh.fluid.sum()), "x1/S at t = 100":
+                         at_100.separation.x1, "x1/S": sep.x1, "Armaly x1/S": armaly_at(re),
+                         "rel. diff.": _relative(sep.x1, armaly_at(re)), "x4/S": sep.x4, "x5/S": sep.x5,
+                         "t reached": result.time, "steady": result.steady, "residual": result.residual})
             checks.append(Check("step_fv", f"Re {re} n_h {n}: |outflow - inflow| / inflow",
                                 abs(outflow - inflow) / inflow, 0.0, 1e-12,
                                 "the outflow is rescaled to the inflow every step (global mass balance)"))
@@ -99,7 +101,9 @@ def study_fv(ctx: StudyContext) -> StudyResult:
     path = plot_streamlines(ctx, fields.mesh, fields.u_face, fields.v_face,
                             f"FV, Re = {reynolds[-1]}, n_h = {meshes[-1]}, t = {fields.time:.4g}",
                             f"step_fv_streamlines_re{reynolds[-1]}_n{meshes[-1]}")
-    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. FV: {SETUP_FV}.\n\n"
+    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. FV: {SETUP_FV}; a run that is not steady at t = 100 (the "
+                f"seed's end time) is continued to t = {STEADY_END:g}: the column x1/S is the steady value (or the "
+                f"value at t = {STEADY_END:g}), 'x1/S at t = 100' the value the MPPM runs are compared with.\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\n"
                 f"Outlet-length test (Re {outlet_re}, n_h {outlet_n}): x1/S = {short.separation.x1:.4f} with L_d = "
                 f"{DOWNSTREAM:g} h and {long.separation.x1:.4f} with L_d = {1.5 * DOWNSTREAM:g} h "
@@ -139,7 +143,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 mean_particles = float(history[:, PARTICLES].mean()) if len(history) else math.nan
                 rows.append({"Re": re, "method": method.upper(), "n_h": n, "x1/S": sep.x1,
                              "Armaly": armaly_at(re), "rel. diff.": _relative(sep.x1, armaly_at(re)),
-                             "FV same mesh": fv, "x4/S": sep.x4, "x5/S": sep.x5, "t reached": state.time,
+                             "FV same mesh, t = 100": fv, "x4/S": sep.x4, "x5/S": sep.x5, "t reached": state.time,
                              "particles (end)": state.positions.shape[0],
                              "count drift, last 1/4": _count_drift(history) if len(history) else math.nan,
                              "M particle-steps/s": mean_particles * steps_per_s / 1e6, "note": note})
@@ -202,8 +206,8 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
     root = run_root(ctx)
     rows, checks = [], []
     for re in ctx.cases(reynolds, "step sweep"):
-        result = fv_run(root, n, re)
-        row = {"Re": re, "FV x1/S": result.separation.x1, "Armaly": armaly_at(re),
+        result = fv_run(root, n, re, t_end=STEADY_END)
+        row = {"Re": re, "FV x1/S": result.separation.x1, "FV t": result.time, "Armaly": armaly_at(re),
                "FV rel. diff.": _relative(result.separation.x1, armaly_at(re)), "FV x4/S": result.separation.x4,
                "FV x5/S": result.separation.x5}
         if ctx.full and re in MPPM_SWEEP:
@@ -231,7 +235,8 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
     path = ctx.figure_dir / "step_sweep.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    markdown = (f"FV (and in --full MPPM SD, t = 100) on n_h = {n}; {SETUP_GEOMETRY}.\n\n"
+    markdown = (f"FV to the steady state or t = {STEADY_END:g} (and in --full MPPM SD at t = 100, its end time) "
+                f"on n_h = {n}; {SETUP_GEOMETRY}.\n\n"
                 f"{markdown_table(frame, '{:.4g}')}\n\n![sweep]({ctx.figure_link(path)})\n")
     return StudyResult(name="step_sweep", report="step", title="Backward-facing step: reattachment over Re",
                        markdown=markdown, checks=checks, tables={"sweep": frame},

@@ -25,6 +25,8 @@ from verification.studies.common import run_or_last_checkpoint  # noqa: E402
 UPSTREAM = 2.0
 DOWNSTREAM = 20.0
 FV_TOLERANCE = 1e-5
+START_TIME = 100.0
+STEADY_END = 300.0
 SETUP_GEOMETRY = (f"inlet channel of height h = 1 and length {UPSTREAM:g} h, step height S = n_s/n_h h with "
                   "n_s = round(0.9423 n_h) (S/h = 0.941 on n_h = 17 and 34, 0.889 on n_h = 9), channel of length "
                   f"{DOWNSTREAM:g} h behind the step; square pressure cells of side h/n_h; parabolic inflow with "
@@ -57,7 +59,8 @@ def geometry(n: int, downstream: float = DOWNSTREAM) -> StepGeometry:
 
 @functools.cache
 def fv_run(root: str, n: int, re: float, downstream: float = DOWNSTREAM, t_end: float = 100.0) -> FVStepResult:
-    """The FV reference run, kept in ``root/fv_*.npz`` (a long run is computed once per checkout)."""
+    """The FV reference run, kept in ``root/fv_*.npz`` (a long run is computed once per checkout); a run
+    beyond ``t = 100`` continues the ``t = 100`` run (or is that run, when it is steady already)."""
     path = Path(root) / f"fv_re{re:g}_n{n}_ld{downstream:g}_t{t_end:g}_tol{FV_TOLERANCE:g}.npz"
     if path.exists():
         arrays, meta = load_checkpoint(path)
@@ -66,7 +69,11 @@ def fv_run(root: str, n: int, re: float, downstream: float = DOWNSTREAM, t_end: 
                             u_face=arrays["u_face"], v_face=arrays["v_face"], pressure=arrays["pressure"],
                             separation=separation_lengths(mesh, arrays["u_face"], geometry(n, downstream).step_height),
                             history=[tuple(row) for row in arrays["history"].tolist()], **meta)
-    result = solve_step_fv(geometry(n, downstream), float(re), t_end=t_end, steady_tolerance=FV_TOLERANCE)
+    start = fv_run(root, n, re, downstream, START_TIME) if t_end > START_TIME else None
+    result = solve_step_fv(geometry(n, downstream), float(re), t_end=t_end, steady_tolerance=FV_TOLERANCE,
+                           initial=start if start is not None and not start.steady else None)
+    if start is not None and start.steady:
+        result = start
     save_checkpoint(path, {"u_face": result.u_face, "v_face": result.v_face, "pressure": result.pressure,
                            "history": np.asarray(result.history, dtype=float)},
                     {"time": result.time, "steps": result.steps, "dt": result.dt, "steady": result.steady,

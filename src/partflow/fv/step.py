@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from partflow.errors import InvalidArgumentError
 from partflow.fv.mac import MACResult, central_momentum_rates, stable_time_step
 from partflow.mppm.mesh import PressureMesh
 from partflow.mppm.pressure import PressureSolver
@@ -107,8 +108,10 @@ def momentum_rates(u: np.ndarray, v: np.ndarray, h: float, viscosity: float,
 
 def solve_step_fv(geometry: StepGeometry, reynolds: float, *, t_end: float = 100.0,
                   steady_tolerance: float = 1e-6, cfl: float = 0.5, history_every: int = 100,
-                  callback: Callable[[float, float, float], None] | None = None) -> FVStepResult:
-    """Run the step from rest until ``max|u^{n+1} - u^n|/dt < steady_tolerance`` or ``t = t_end``.
+                  callback: Callable[[float, float, float], None] | None = None,
+                  initial: MACResult | None = None) -> FVStepResult:
+    """Run the step from rest (or from the fields, time and history of ``initial``, a run of the same
+    geometry) until ``max|u^{n+1} - u^n|/dt < steady_tolerance`` or ``t = t_end``.
 
     ``reynolds = U_b 2h/nu > 0`` (Armaly's definition, ``nu = 2/Re`` with ``h = U_b = 1``);
     ``callback(t, dt, residual)`` runs every ``history_every`` steps (progress bars).
@@ -126,12 +129,20 @@ def solve_step_fv(geometry: StepGeometry, reynolds: float, *, t_end: float = 100
     open_u, open_v = mesh.open_x_faces(), mesh.open_y_faces()
     viscosity = 2.0 / reynolds
     h = mesh.dx
-    u = geometry.inflow_faces(mesh)
-    v = np.zeros((mesh.nx, mesh.ny + 1))
-    zero_gradient_outflow(u, mesh.dy)
-    pressure, u, v = solver.project(u, v, 1.0)
-    t, steps, residual, dt = 0.0, 0, np.inf, 0.0
-    history: list[tuple[float, float, float]] = []
+    if initial is None:
+        u = geometry.inflow_faces(mesh)
+        v = np.zeros((mesh.nx, mesh.ny + 1))
+        zero_gradient_outflow(u, mesh.dy)
+        pressure, u, v = solver.project(u, v, 1.0)
+        t, steps, residual, dt = 0.0, 0, np.inf, 0.0
+        history: list[tuple[float, float, float]] = []
+    else:
+        if initial.u_face.shape != (mesh.nx + 1, mesh.ny) or initial.v_face.shape != (mesh.nx, mesh.ny + 1):
+            raise InvalidArgumentError(f"initial fields have shapes {initial.u_face.shape}, {initial.v_face.shape}; "
+                                       f"this geometry needs {(mesh.nx + 1, mesh.ny)}, {(mesh.nx, mesh.ny + 1)}")
+        u, v, pressure = initial.u_face.copy(), initial.v_face.copy(), initial.pressure.copy()
+        t, steps, residual, dt = initial.time, initial.steps, np.inf, initial.dt
+        history = list(initial.history)
 
     def record() -> None:
         history.append((t, residual, separation_lengths(mesh, u, geometry.step_height).x1))
