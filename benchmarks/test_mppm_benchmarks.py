@@ -61,3 +61,22 @@ def test_pressure_solve(benchmark, evolved):
     u[[0, -1]] = 0.0
     result = benchmark.pedantic(solver.project, args=(u, v, 0.5 / MESH), rounds=20, iterations=1, warmup_rounds=1)
     assert np.abs(solver.mesh.divergence(result[1], result[2])).max() < 1e-10
+
+
+@pytest.fixture(scope="module", params=["ps", "sd"])
+def evolved_step(request):
+    """The backward-facing step, Re 389, 34 cells across the inlet (the finest mesh of reports/step.md; about
+    57k fluid particles), evolved 40 steps from rest."""
+    from partflow.mppm.step import StepCase
+    from partflow.mppm.step import setup as step_setup
+
+    stepper, state = step_setup(StepCase(389.0, inlet_cells=34), Settings(diffusion=request.param))
+    run(stepper, state, 40 * 0.5 / 34 / 1.5)
+    return stepper, state
+
+
+def test_step_full_step(benchmark, evolved_step, threads):
+    """One MPPM step of the backward-facing step (inflow injection, outlet removal, blocked-cell pressure mesh)."""
+    stepper, state = evolved_step
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, case="step n_h 34")
+    benchmark.pedantic(stepper.advance, args=(state,), rounds=5, iterations=1, warmup_rounds=1)
