@@ -146,7 +146,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                              "FV same mesh, t = 100": fv, "x4/S": sep.x4, "x5/S": sep.x5, "t reached": state.time,
                              "particles (end)": state.positions.shape[0],
                              "count drift, last 1/4": _count_drift(history) if len(history) else math.nan,
-                             "M particle-steps/s": mean_particles * steps_per_s / 1e6, "note": note})
+                             "M particle-steps/s (whole run)": mean_particles * steps_per_s / 1e6, "note": note})
                 cpu.append({"Re": re, "method": method.upper(), "n_h": n, "t": state.time,
                             "diffusion CPU s": state.diffusion_seconds, "total run s": state.wall_seconds,
                             "steps": state.step})
@@ -181,7 +181,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
         checks.append(Check("step_mppm", f"SD Re 389 n_h {meshes[-1]} to t = 100: total run minutes",
                             float(worst["total run s"].iloc[0]) / 60.0, 0.0, 45.0,
                             "issue 4 target: under 45 minutes on this 2-core machine", target=True))
-    machine = f"{platform.machine()}, {os.cpu_count()} cores, NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS')}"
+    machine = f"{platform.machine()}, {os.cpu_count()} cores, shared with other jobs while the runs were made"
     runs = "; ".join(f"n_h = {n}: {', '.join(m.upper() for m in plan[n])}" for n in meshes)
     markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; end time t = {t_end:g}; runs {runs}"
                 f"{PS_NOTE if ctx.full else ''}. x1 from the projected face field (first row of x-faces). FV column: "
