@@ -58,13 +58,13 @@ from verification.studies.cavity_common import (  # noqa: E402
     mppm_run,
     mppm_velocity,
     plot_fields,
-    plot_flow_rate,
     plot_profiles,
     profile_curves_fv,
     profile_curves_mppm,
     run_root,
     self_convergence,
 )
+from verification.studies.common import plot_history  # noqa: E402
 
 
 @register("cavity_fv", report="cavity")
@@ -165,7 +165,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                                  f"![fields]({ctx.figure_link(path)})\n")
             curves[f"FV {n}^2"] = profile_curves_fv(fv)
         path = plot_profiles(ctx, re, curves, f"cavity_mppm_profiles_re{re}")
-        flow = plot_flow_rate(ctx, histories, f"cavity_flow_rate_re{re}")
+        flow = plot_history(ctx.figure_dir / f"cavity_flow_rate_re{re}.png", histories, 3,
+                            "Q = int max(-u(0.5, y), 0) dy", "recirculation flow rate")
         parts.append(f"**Re = {re}** profiles: ![profiles]({ctx.figure_link(path)}) "
                      f"recirculation flow rate: ![Q(t)]({ctx.figure_link(flow)})\n")
         frame = pd.DataFrame([r for r in rows if r["Re"] == re])

@@ -28,7 +28,7 @@ from verification.framework import (  # noqa: E402
     StudyContext,
     read_reference,
 )
-from verification.studies.common import run_or_last_checkpoint  # noqa: E402
+from verification.studies.common import run_or_last_checkpoint, save_figure  # noqa: E402
 
 REYNOLDS = (100, 400, 1000)
 FV_TOLERANCE = 1e-6
@@ -137,11 +137,7 @@ def plot_profiles(ctx: StudyContext, re: int, curves: dict[str, tuple[np.ndarray
     a.set(xlabel="u(0.5, y)", ylabel="y", title=f"Re = {re}: u on x = 0.5")
     b.set(xlabel="x", ylabel="v(x, 0.5)", title=f"Re = {re}: v on y = 0.5")
     a.legend(fontsize=7)
-    fig.tight_layout()
-    path = ctx.figure_dir / f"{name}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, ctx.figure_dir / f"{name}.png")
 
 
 def profile_curves_mppm(stepper: Stepper, state: State) -> tuple[np.ndarray, np.ndarray]:
@@ -175,24 +171,7 @@ def plot_fields(ctx: StudyContext, stepper: Stepper, state: State, name: str) ->
     for ax in axes:
         ax.set_aspect("equal")
         ax.set(xlim=(0, 1), ylim=(0, 1))
-    fig.tight_layout()
-    path = ctx.figure_dir / f"{name}.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
-
-
-def plot_flow_rate(ctx: StudyContext, histories: dict[str, np.ndarray], name: str) -> Path:
-    fig, ax = plt.subplots(figsize=(6.5, 4))
-    for label, history in histories.items():
-        ax.plot(history[:, 0], history[:, 3], label=label, lw=0.8)
-    ax.set(xlabel="t", ylabel="Q = int max(-u(0.5, y), 0) dy", title="recirculation flow rate")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = ctx.figure_dir / f"{name}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, ctx.figure_dir / f"{name}.png", dpi=100)
 
 
 def fv_sizes(ctx: StudyContext, re: int) -> tuple[int, ...]:

@@ -64,10 +64,25 @@ def loglog_plot(path: Path, x: np.ndarray, series: dict[str, np.ndarray], *, xla
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
+    return save_figure(fig, path)
+
+
+def save_figure(fig: plt.Figure, path: Path, dpi: int = 110) -> Path:
+    """Lay out, write and close ``fig``; return ``path``."""
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
+
+
+def plot_history(path: Path, histories: dict[str, np.ndarray], column: int, label: str, title: str = "") -> Path:
+    """One column of MPPM histories (``partflow.mppm.solver.HISTORY_COLUMNS``) against time."""
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for key, history in histories.items():
+        ax.plot(history[:, 0], history[:, column], lw=0.8, label=key)
+    ax.set(xlabel="t", ylabel=label, title=title)
+    ax.legend(fontsize=7)
+    return save_figure(fig, path)
 
 
 def run_or_last_checkpoint(run: Callable[[], tuple[Stepper, State]], setup: Callable[[], tuple[Stepper, State]]

@@ -22,6 +22,7 @@ import pandas as pd
 
 from partflow.mppm.solver import HISTORY_COLUMNS
 from verification.framework import Check, StudyContext, StudyResult, markdown_table, read_reference, register
+from verification.studies.common import plot_history, save_figure
 from verification.studies.step_common import (
     DOWNSTREAM,
     SETUP_FV,
@@ -33,7 +34,6 @@ from verification.studies.step_common import (
     fv_run,
     mppm_run,
     mppm_separation,
-    plot_history,
     plot_streamlines,
     run_root,
 )
@@ -170,8 +170,9 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
             checks.append(Check("step_mppm", f"SD Re {re}: x1/S change n_h {meshes[-2]} -> {finest}",
                                 abs(_relative(values["sd", finest], values["sd", meshes[-2]])), 0.0, MESH_CHANGE,
                                 "issue 4 target: below 3 % between the two finest meshes", target=True))
-        x1_plot = plot_history(ctx, histories, f"step_x1_history_re{re}", MONITOR, "x1/S")
-        count_plot = plot_history(ctx, histories, f"step_particles_history_re{re}", PARTICLES, "particles")
+        x1_plot = plot_history(ctx.figure_dir / f"step_x1_history_re{re}.png", histories, MONITOR, "x1/S")
+        count_plot = plot_history(ctx.figure_dir / f"step_particles_history_re{re}.png", histories, PARTICLES,
+                                  "particles")
         parts.append(f"**Re = {re}** x1/S history: ![x1]({ctx.figure_link(x1_plot)}) particle count: "
                      f"![count]({ctx.figure_link(count_plot)})\n")
     cpu_frame = pd.DataFrame(cpu)
@@ -231,10 +232,7 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
     ax.set_xlabel("Re = U_b 2h / nu")
     ax.set_ylabel("x1 / S")
     ax.legend()
-    fig.tight_layout()
-    path = ctx.figure_dir / "step_sweep.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    path = save_figure(fig, ctx.figure_dir / "step_sweep.png")
     markdown = (f"FV to the steady state or t = {STEADY_END:g} (and in --full MPPM SD at t = 100, its end time) "
                 f"on n_h = {n}; {SETUP_GEOMETRY}.\n\n"
                 f"{markdown_table(frame, '{:.4g}')}\n\n![sweep]({ctx.figure_link(path)})\n")

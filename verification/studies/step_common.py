@@ -20,7 +20,7 @@ from partflow.mppm.diagnostics import face_velocity_at  # noqa: E402
 from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
 from partflow.mppm.step import StepCase, StepGeometry, run_case, separation_lengths, setup  # noqa: E402
 from verification.framework import StudyContext, read_reference  # noqa: E402
-from verification.studies.common import run_or_last_checkpoint  # noqa: E402
+from verification.studies.common import run_or_last_checkpoint, save_figure  # noqa: E402
 
 UPSTREAM = 2.0
 DOWNSTREAM = 20.0
@@ -127,23 +127,4 @@ def plot_streamlines(ctx: StudyContext, mesh, u_face: np.ndarray, v_face: np.nda
         a.set_xlim(mesh.lower[0], min(mesh.upper[0], x_max))
         a.set_ylim(0.0, mesh.upper[1])
         a.set_aspect("equal")
-    fig.tight_layout()
-    path = ctx.figure_dir / f"{name}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def plot_history(ctx: StudyContext, histories: dict[str, np.ndarray], name: str, column: int, label: str) -> Path:
-    """One column of MPPM histories (``HISTORY_COLUMNS``) against time."""
-    fig, ax = plt.subplots(figsize=(6.4, 3.2))
-    for key, history in histories.items():
-        ax.plot(history[:, 0], history[:, column], lw=0.8, label=key)
-    ax.set_xlabel("t")
-    ax.set_ylabel(label)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = ctx.figure_dir / f"{name}.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, ctx.figure_dir / f"{name}.png")
