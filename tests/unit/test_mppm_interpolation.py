@@ -55,3 +55,51 @@ def test_ghost_layer_mirrors_walls_and_fills_blocked_cells():
     assert np.all(padded[0, 1:-1][2:] == padded[1, 1:-1][2:])
     assert np.all(np.isfinite(padded))
     assert padded[2, 2] == pytest.approx(np.mean([pressure[2, 1], pressure[1, 2]]), rel=0.5)
+
+
+def _quadratic(points):
+    x, y = points[:, 0], points[:, 1]
+    return np.c_[1 + 2 * x - y + 3 * x * x - x * y + 0.5 * y * y, -2 + x * x - 4 * y * y]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_quadratic_interpolation_is_exact_for_quadratics_on_a_random_cloud(seed):
+    rng = np.random.default_rng(seed)
+    positions = rng.random((3000, 2))
+    points = rng.uniform(0.05, 0.95, (300, 2))
+    out = interpolate_to_points(points, positions, _quadratic(positions), 0.06, (0, 0), (1, 1), method="quadratic")
+    assert np.abs(out - _quadratic(points)).max() < 1e-10
+    weighted = interpolate_to_points(points, positions, _quadratic(positions), 0.06, (0, 0), (1, 1))
+    assert np.abs(weighted - _quadratic(points)).max() > 1e-3  # the seed's average smooths
+
+
+def test_quadratic_interpolation_is_exact_next_to_a_one_sided_wall_row():
+    # lattice at half spacings off the wall y = 0 plus a wall row at y = 0: the neighbourhood of a
+    # point half a spacing above the wall is one-sided, where the weighted average is biased
+    h = 1 / 17
+    xs = (np.arange(-10, 10) + 0.5) * h
+    ys = (np.arange(17) + 0.5) * h
+    fluid = np.array([(x, y) for x in xs for y in ys])
+    wall = np.c_[np.arange(-10, 10) * h, np.zeros(20)]
+    positions = np.r_[fluid, wall]
+    u = 6 * positions[:, 1] * (1 - positions[:, 1])
+    point = np.array([[0.0, 0.5 * h]])
+    exact = 6 * 0.5 * h * (1 - 0.5 * h)
+    quadratic = interpolate_to_points(point, positions, u, 3.1 * h, (-1, 0), (1, 1), method="quadratic")
+    weighted = interpolate_to_points(point, positions, u, 3.1 * h, (-1, 0), (1, 1))
+    assert quadratic[0] == pytest.approx(exact, rel=1e-10)
+    assert weighted[0] > 1.1 * exact
+
+
+def test_quadratic_interpolation_falls_back_to_the_weighted_average_with_too_few_neighbours():
+    positions = np.array([[0.5, 0.5], [0.55, 0.5], [0.5, 0.56], [0.45, 0.52]])
+    values = np.array([1.0, 2.0, 3.0, 4.0])
+    point = np.array([[0.51, 0.51]])
+    args = (point, positions, values, 0.1, (0, 0), (1, 1))
+    assert interpolate_to_points(*args, method="quadratic")[0] == pytest.approx(interpolate_to_points(*args)[0])
+
+
+def test_interpolation_method_is_checked():
+    positions = np.array([[0.1, 0.1], [0.2, 0.1]])
+    with pytest.raises(InvalidArgumentError, match="method = 'cubic' is not one of"):
+        interpolate_to_points(np.array([[0.1, 0.1]]), positions, np.zeros(2), 0.1, (0, 0), (1, 1), method="cubic")

@@ -62,10 +62,33 @@ def test_bad_case_arguments(case):
 
 
 @pytest.mark.parametrize("settings", [dict(diffusion="fd"), dict(scheme="rk4"), dict(cfl=0.0), dict(cfl=2.0),
-                                      dict(dt=-1.0), dict(min_distance=1.5)])
+                                      dict(dt=-1.0), dict(min_distance=1.5), dict(face_interpolation="cubic"),
+                                      dict(refill_interpolation="nearest")])
 def test_bad_settings(settings):
     with pytest.raises(InvalidArgumentError):
         Settings(**settings)
+
+
+@pytest.mark.parametrize("refill", ["quadratic", "weighted"])
+def test_refilled_particles_take_the_refill_interpolation(refill):
+    stepper, state = small(refill_interpolation=refill)
+    state.positions = state.positions[1:]  # leave one lattice cell empty
+    state.velocities = state.velocities[1:]
+    methods, original = [], stepper.sample
+
+    def recording(points, positions, velocities, method="weighted"):
+        methods.append(method)
+        return original(points, positions, velocities, method)
+
+    stepper.sample = recording
+    stepper.advance(state)
+    assert methods == [refill]
+    # the quadratic fit is exact for a quadratic field; the seed's average smooths it, which each
+    # refill would add to the flow as an artificial viscosity
+    field = lambda p: np.c_[p[:, 0] ** 2 - p[:, 1] ** 2, 2.0 * p[:, 0] * p[:, 1]]  # noqa: E731
+    centre = np.array([[0.4375, 0.5625]])
+    error = np.abs(original(centre, state.positions, field(state.positions), refill) - field(centre)).max()
+    assert (error < 1e-10) if refill == "quadratic" else (error > 1e-3)
 
 
 def test_time_step_above_the_stability_limits_is_refused():

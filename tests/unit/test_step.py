@@ -9,7 +9,14 @@ from partflow.errors import InvalidArgumentError
 from partflow.fv.step import solve_step_fv
 from partflow.mppm.mesh import PressureMesh
 from partflow.mppm.solver import Settings, run
-from partflow.mppm.step import StepCase, StepGeometry, separation_lengths, setup, zero_gradient_outflow
+from partflow.mppm.step import (
+    StepCase,
+    StepGeometry,
+    particle_separation_lengths,
+    separation_lengths,
+    setup,
+    zero_gradient_outflow,
+)
 
 
 def test_geometry_matches_armaly_on_the_mesh():
@@ -101,6 +108,17 @@ def test_mppm_step_short_run(diffusion):
     history = state.history_array()
     assert np.isfinite(history[-1, 3]) and history[-1, 3] > 0  # a recirculation behind the step
     assert state.left > 0 and state.added > 0  # outlet removal and inlet injection happen
+
+
+def test_particle_separation_samples_the_near_wall_rows_of_the_particles():
+    stepper, state = small()
+    # particles carrying u = x - 2 near the lower wall (reattachment at x = 2) and u = 1 elsewhere
+    state.velocities = np.c_[np.where(state.positions[:, 1] < 1.0, state.positions[:, 0] - 2.0, 1.0),
+                             np.zeros(state.positions.shape[0])]
+    stepper.problem.walls.velocities[:] = 0.0
+    sep = particle_separation_lengths(stepper, state, step_height=0.5)
+    assert sep.x1 == pytest.approx(2.0 / 0.5, rel=0.05)
+    assert math.isnan(sep.x4)
 
 
 def test_mppm_step_killed_and_resumed_matches_uninterrupted(tmp_path, resume_matches_uninterrupted):

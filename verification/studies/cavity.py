@@ -44,6 +44,7 @@ from verification.framework import (  # noqa: E402
 from verification.studies.cavity_common import (  # noqa: E402
     FV_TOLERANCE,
     REYNOLDS,
+    SAMPLING_NOTE,
     SETUP_FV,
     SETUP_MPPM,
     centreline_points,
@@ -147,7 +148,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 stepper, state, note = mppm_run(root, re, method, n, t_end)
                 row = mppm_row(stepper, state, re)
                 rows.append({"Re": re, "method": method.upper(), "mesh": f"{n}^2",
-                             **{k: row[k] for k in ("max|u-uG|", "rms|u-uG|", "max|v-vG|", "rms|v-vG|")},
+                             **{k: row[k] for k in ("max|u-uG|", "rms|u-uG|", "max|v-vG|", "rms|v-vG|",
+                                                    "max (weighted sampling)")},
                              "t reached": state.time, "note": note or (
                                  f"psi_min {row['psi_min']:.4f} at ({row['x_c']:.3f}, {row['y_c']:.3f}); "
                                  f"{state.positions.shape[0]} particles")})
@@ -182,8 +184,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
         elif re == 100:
             checks.append(Check("cavity_mppm", f"SD max deviation at {meshes[-1]}^2, Re 100 (guard)", worst_of["SD"],
                                 0.0, 0.05,
-                                "quick-size regression guard, not the target: FV alone deviates ~0.01 at 32^2 and the "
-                                "weighted sampling over re = 3.1 h_p adds a smoothing error of O(h)"))
+                                "quick-size regression guard, not the target: FV alone deviates ~0.01 at 32^2, and at "
+                                "t = 20 the flow is still a few per cent from its steady state"))
         if len(meshes) >= 2:
             h = 1.0 / np.asarray(meshes, dtype=float)
             orders = []
@@ -199,9 +201,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
             parts.append(f"Observed order of the max deviation from Ghia (Re {re}): {'; '.join(orders)}. "
                          f"Self-convergence: {'; '.join(self_orders)}.\n")
         parts.append(marks_note(re) + "\n")
-    markdown = (f"Set-up: {SETUP_MPPM}; end time t = {t_end:g}; meshes {', '.join(f'{n}^2' for n in meshes)}. MPPM "
-                f"velocities at Ghia's points are the particle velocities by the seed's weighted interpolation "
-                f"(radius re, wall particles included); FV from the {SETUP_FV}.\n\n"
+    markdown = (f"Set-up: {SETUP_MPPM}; end time t = {t_end:g}; meshes {', '.join(f'{n}^2' for n in meshes)}. "
+                f"{SAMPLING_NOTE}; FV from the {SETUP_FV}.\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4f}')}\n\n" + "\n".join(parts))
     return StudyResult(name="cavity_mppm", report="cavity", title="MPPM cavity: PS and SD against Ghia and FV",
                        markdown=markdown, checks=checks, tables={"mppm": pd.DataFrame(rows)},

@@ -36,7 +36,9 @@ SETUP_MPPM = ("unit square, lid u = 1, rho = 1, nu = 1/Re, start from rest; pres
               "1 fluid particle per cell on a regular lattice (jitter 0, seed 0); wall particles on the four "
               "walls at the particle spacing h_p; influence radius re = 3.1 h_p; dt = 0.5 h_p / max|u| (CFL); "
               "semi-implicit diffusion (I - dt nu L) u* = u^n (safeguard); fluid particles kept >= 0.5 h_p from "
-              "walls and from each other, at most 2 per lattice cell, empty lattice cells refilled")
+              "walls and from each other, at most 2 per lattice cell, empty lattice cells refilled with the quadratic "
+              "least-squares interpolation of the neighbours' velocities; face velocities by the seed's weighted "
+              "average")
 SETUP_FV = (f"staggered MAC mesh n x n, central differences, explicit Euler + projection, "
             f"dt = min(0.5 h/|u|, 0.2 h^2 Re, 1/(Re |u|^2)), run to max|du/dt| < {FV_TOLERANCE:g} or t = 100")
 
@@ -92,9 +94,16 @@ def fv_velocity(result: FVCavityResult, points: np.ndarray) -> tuple[np.ndarray,
     return face_velocity_at(result.mesh, result.u_face, result.v_face, points)
 
 
-def mppm_velocity(stepper: Stepper, state: State, points: np.ndarray) -> np.ndarray:
-    """Particle velocities at ``points`` by the seed's weighted interpolation (wall particles included)."""
-    return stepper.sample(points, state.positions, state.velocities)
+SAMPLING_NOTE = ("MPPM velocities at Ghia's points are the particle velocities sampled by the quadratic weighted "
+                 "least-squares interpolation (radius re, the seed's weight, wall particles included), exact for "
+                 "quadratic fields; 'max (weighted sampling)' is the larger of the two max deviations when the "
+                 "particles are sampled by the seed's weighted average instead, whose O(re^2) smoothing and one-sided "
+                 "bias next to the walls add their own error to the measurement")
+
+
+def mppm_velocity(stepper: Stepper, state: State, points: np.ndarray, method: str = "quadratic") -> np.ndarray:
+    """Particle velocities at ``points`` by ``method`` (wall particles included; see :data:`SAMPLING_NOTE`)."""
+    return stepper.sample(points, state.positions, state.velocities, method)
 
 
 @functools.cache
@@ -118,8 +127,13 @@ def mppm_row(stepper: Stepper, state: State, re: int) -> dict[str, float]:
     u_g, v_g = ghia(re)
     u = mppm_velocity(stepper, state, centreline_points(u_g.coord, True))[:, 0]
     v = mppm_velocity(stepper, state, centreline_points(v_g.coord, False))[:, 1]
+    u_w = mppm_velocity(stepper, state, centreline_points(u_g.coord, True), "weighted")[:, 0]
+    v_w = mppm_velocity(stepper, state, centreline_points(v_g.coord, False), "weighted")[:, 1]
+    weighted = deviation_row(u_g, v_g, u_w, v_w)
     vortex = primary_vortex(stepper.problem.mesh, stream_function(stepper.problem.mesh, state.u_face))
-    return {**deviation_row(u_g, v_g, u, v), "psi_min": vortex.psi, "x_c": vortex.x, "y_c": vortex.y}
+    return {**deviation_row(u_g, v_g, u, v), "max (weighted sampling)": max(weighted["max|u-uG|"],
+                                                                          weighted["max|v-vG|"]),
+            "psi_min": vortex.psi, "x_c": vortex.x, "y_c": vortex.y}
 
 
 def plot_profiles(ctx: StudyContext, re: int, curves: dict[str, tuple[np.ndarray, np.ndarray]], name: str) -> Path:

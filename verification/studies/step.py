@@ -32,6 +32,7 @@ from verification.studies.step_common import (
     armaly,
     armaly_at,
     fv_run,
+    mppm_face_separation,
     mppm_run,
     mppm_separation,
     plot_streamlines,
@@ -45,6 +46,10 @@ PARTICLES = HISTORY_COLUMNS.index("particles")
 MPPM_SWEEP = (100, 200, 300, 389)
 MPPM_QUICK = {9: ("sd", "ps")}
 MPPM_FULL = {17: ("sd", "ps"), 34: ("sd",)}
+X1_NOTE = ("x1 from the particle velocities sampled by the quadratic least-squares interpolation (radius re, wall "
+           "particles included) at the first row of x-face points (y = dy/2), the row where FV measures it; 'x1/S from "
+           "faces': the same rule on MPPM's projected face field, the seed's weighted average, which is biased towards "
+           "the faster interior next to a wall (the x1/S history uses it).")
 PS_NOTE = (" (PS is not run on n_h = 34: each such run to t = 100 takes about an hour of this shared 2-core machine, "
            "and PS is compared with SD on n_h = 17)")
 
@@ -136,6 +141,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
             for method in plan[n]:
                 stepper, state, note = mppm_run(root, re, method, n, t_end)
                 sep = mppm_separation(stepper, state, n)
+                face = mppm_face_separation(stepper, state, n)
                 history = state.history_array()
                 values[method, n] = sep.x1
                 fv = fv_run(root, n, re).separation.x1
@@ -143,7 +149,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 mean_particles = float(history[:, PARTICLES].mean()) if len(history) else math.nan
                 rows.append({"Re": re, "method": method.upper(), "n_h": n, "x1/S": sep.x1,
                              "Armaly": armaly_at(re), "rel. diff.": _relative(sep.x1, armaly_at(re)),
-                             "FV same mesh, t = 100": fv, "x4/S": sep.x4, "x5/S": sep.x5, "t reached": state.time,
+                             "FV same mesh, t = 100": fv, "x1/S from faces": face.x1, "x4/S": sep.x4,
+                             "x5/S": sep.x5, "t reached": state.time,
                              "particles (end)": state.positions.shape[0],
                              "count drift, last 1/4": _count_drift(history) if len(history) else math.nan,
                              "M particle-steps/s (whole run)": mean_particles * steps_per_s / 1e6, "note": note})
@@ -185,8 +192,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
     machine = f"{platform.machine()}, {os.cpu_count()} cores, shared with other jobs while the runs were made"
     runs = "; ".join(f"n_h = {n}: {', '.join(m.upper() for m in plan[n])}" for n in meshes)
     markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; end time t = {t_end:g}; runs {runs}"
-                f"{PS_NOTE if ctx.full else ''}. x1 from the projected face field (first row of x-faces). FV column: "
-                f"the FV reference on the same mesh.\n\n"
+                f"{PS_NOTE if ctx.full else ''}. {X1_NOTE} FV column: the FV reference on the same mesh.\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\n"
                 f"CPU time (this machine: {machine}; resumed runs add up their parts):\n\n"
                 f"{markdown_table(cpu_frame, '{:.4g}')}\n\nThe seed's table (its machine, t = 100):\n\n"

@@ -18,7 +18,14 @@ from partflow.fv.step import FVStepResult, solve_step_fv  # noqa: E402
 from partflow.io import load_checkpoint, save_checkpoint  # noqa: E402
 from partflow.mppm.diagnostics import face_velocity_at  # noqa: E402
 from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
-from partflow.mppm.step import StepCase, StepGeometry, run_case, separation_lengths, setup  # noqa: E402
+from partflow.mppm.step import (  # noqa: E402
+    StepCase,
+    StepGeometry,
+    particle_separation_lengths,
+    run_case,
+    separation_lengths,
+    setup,
+)
 from verification.framework import StudyContext, read_reference  # noqa: E402
 from verification.studies.common import run_or_last_checkpoint, save_figure  # noqa: E402
 
@@ -35,8 +42,9 @@ SETUP_GEOMETRY = (f"inlet channel of height h = 1 and length {UPSTREAM:g} h, ste
 SETUP_MPPM = ("1 fluid particle per pressure cell on a regular lattice (no jitter), one layer of wall particles on "
               "every wall, inlet particles with the inflow and outlet particles with the last outflow; re = 3.1 h_p; "
               "dt = 0.5 h_p / max(1.5, max|u|); semi-implicit diffusion; particles kept >= 0.5 h_p from walls and from "
-              "each other, at most 2 per lattice cell, empty lattice cells of the fluid refilled (this injects the "
-              "inflow), particles within 0.5 h_p of the outlet removed")
+              "each other, at most 2 per lattice cell, empty lattice cells of the fluid refilled with the quadratic "
+              "least-squares interpolation of the neighbours' velocities (this injects the inflow), particles within "
+              "0.5 h_p of the outlet removed; face velocities by the seed's weighted average")
 SETUP_FV = ("staggered MAC mesh with the step's cells blocked, central differences, explicit Euler + projection "
             f"(sparse LU once), dt = min(0.5 h/|u|, 0.2 h^2/nu, nu/|u|^2), to max|du/dt| < {FV_TOLERANCE:g} or t_end")
 
@@ -101,6 +109,13 @@ def mppm_run(root: str, re: float, method: str, n: int, t_end: float,
 
 
 def mppm_separation(stepper: Stepper, state: State, n: int, downstream: float = DOWNSTREAM):
+    """Separation lengths of the MPPM solution: the particle velocities sampled at the near-wall
+    x-face points by the quadratic least-squares interpolation."""
+    return particle_separation_lengths(stepper, state, geometry(n, downstream).step_height)
+
+
+def mppm_face_separation(stepper: Stepper, state: State, n: int, downstream: float = DOWNSTREAM):
+    """Separation lengths from the projected face field (the seed's weighted average near the wall)."""
     return separation_lengths(stepper.problem.mesh, state.u_face, geometry(n, downstream).step_height)
 
 

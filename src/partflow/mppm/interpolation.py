@@ -1,8 +1,11 @@
 """Particle-to-mesh and mesh-to-particle transfers of MPPM.
 
-* :func:`interpolate_to_points` - the seed's weighted interpolation (slide "Pressure equation")
-  ``u_e* = sum_p u_p* w(r_pe, re) / sum_p w(r_pe, re)``, used for face velocities, for the
-  velocity of added particles and for sampling profiles.
+* :func:`interpolate_to_points` - ``method="weighted"``: the seed's weighted interpolation (slide
+  "Pressure equation") ``u_e* = sum_p u_p* w(r_pe, re) / sum_p w(r_pe, re)``, used for face
+  velocities and for sampling profiles; ``method="quadratic"``: a weighted least-squares quadratic
+  with the same weight and radius (exact for quadratic fields), used by default for the velocity
+  of particles added into holes, where the weighted average's O(re^2) smoothing would act as an
+  artificial viscosity each time a particle is replaced (see :class:`partflow.mppm.Settings`).
 * :func:`face_velocities` - ``u_e*`` on x-faces, ``v_n*`` on y-faces; closed faces (box walls and
   faces of blocked cells) take the wall's velocity.
 * :func:`pressure_gradient_at` - gradient of the bilinear shape function (slide "Pressure gradient")
@@ -14,11 +17,13 @@ from __future__ import annotations
 import numpy as np
 
 from partflow.errors import InvalidArgumentError
-from partflow.mppm.impl.kernels import bilinear_gradient, weighted_interpolation
+from partflow.mppm.impl.kernels import bilinear_gradient, quadratic_interpolation, weighted_interpolation
 from partflow.mppm.mesh import PressureMesh
 from partflow.operators.box import Box
 from partflow.operators.neighbours import cell_list
-from partflow.validation import check_finite_array, check_real
+from partflow.validation import check_choice, check_finite_array, check_real
+
+INTERPOLATIONS = {"weighted": weighted_interpolation, "quadratic": quadratic_interpolation}
 
 
 def cell_grid(lower: tuple[float, float], upper: tuple[float, float],
@@ -31,11 +36,15 @@ def cell_grid(lower: tuple[float, float], upper: tuple[float, float],
 
 
 def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.ndarray, re: float,
-                          lower: tuple[float, float], upper: tuple[float, float]) -> np.ndarray:
-    """Weighted average of ``values`` (``(n,)`` or ``(n, 2)``) of the particles within ``re`` of each point.
+                          lower: tuple[float, float], upper: tuple[float, float],
+                          method: str = "weighted") -> np.ndarray:
+    """``values`` (``(n,)`` or ``(n, 2)``) of the particles within ``re`` interpolated to each point,
+    by the seed's weighted average (``method="weighted"``) or the weighted least-squares quadratic
+    (``"quadratic"``; where fewer than six particles or collinear ones are in reach, the weighted average).
 
     Raises :class:`InvalidArgumentError` if a point has no particle within ``re``.
     """
+    kernel = INTERPOLATIONS[check_choice("method", method, tuple(INTERPOLATIONS))]
     radius = check_real("re", re, low=0.0, low_open=True)
     pts = check_finite_array("points", points, ndim=2, shape=(None, 2))
     pos = check_finite_array("positions", positions, ndim=2, shape=(None, 2))
@@ -46,7 +55,7 @@ def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.
     vals2 = np.c_[vals, np.zeros_like(vals)] if column else vals
     cells = cell_list(pos, radius, Box(tuple(lower), tuple(upper), (False, False)))
     out = np.empty((pts.shape[0], 2))
-    weighted_interpolation(pts, vals2[cells.order], radius, cells, out)
+    kernel(pts, vals2[cells.order], radius, cells, out)
     if np.isnan(out[:, 0]).any():
         bad = int(np.flatnonzero(np.isnan(out[:, 0]))[0])
         raise InvalidArgumentError(f"point {tuple(pts[bad])} has no particle within re = {radius:g}; "
@@ -55,8 +64,10 @@ def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.
 
 
 def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.ndarray, re: float,
-                    closed_u: np.ndarray, closed_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(u_face, v_face)`` from particle velocities; closed faces keep ``closed_u``/``closed_v``.
+                    closed_u: np.ndarray, closed_v: np.ndarray,
+                    method: str = "weighted") -> tuple[np.ndarray, np.ndarray]:
+    """``(u_face, v_face)`` from particle velocities (:func:`interpolate_to_points` by ``method``);
+    closed faces keep ``closed_u``/``closed_v``.
 
     ``closed_u`` (``(nx+1, ny)``) and ``closed_v`` (``(nx, ny+1)``) hold the wall velocity normal to
     each closed face (their entries on open faces are ignored).
@@ -66,7 +77,7 @@ def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.nd
     gx, gy = np.meshgrid(xf, yc, indexing="ij")
     hx, hy = np.meshgrid(xc, yf, indexing="ij")
     points = np.concatenate([np.c_[gx[open_x], gy[open_x]], np.c_[hx[open_y], hy[open_y]]])
-    values = interpolate_to_points(points, positions, velocities, re, mesh.lower, mesh.upper)
+    values = interpolate_to_points(points, positions, velocities, re, mesh.lower, mesh.upper, method)
     count_x = int(open_x.sum())
     u_face = np.array(closed_u, dtype=float, copy=True)
     v_face = np.array(closed_v, dtype=float, copy=True)

@@ -8,8 +8,9 @@ for the Laplacians, whose terms grow like ``1/r^2`` for close pairs:
 1. **close pairs**: of two fluid particles closer than ``min_distance`` the later one is removed;
 2. **crowded cells**: in the lattice of cells of side ``spacing``, particles beyond
    ``max_per_cell`` in a cell are removed;
-3. **holes**: every empty lattice cell gets a particle at its centre whose velocity is the
-   seed's weighted interpolation of the remaining particles (wall particles included).
+3. **holes**: every empty lattice cell gets a particle at its centre whose velocity is
+   interpolated from the remaining particles (wall particles included) by the caller's ``sample``
+   (the solver passes the quadratic least-squares interpolation, ``Settings.refill_interpolation``).
 
 Everything is deterministic (no random numbers), so a resumed run repeats an uninterrupted one.
 """

@@ -7,11 +7,17 @@ One step from ``(r^n, u^n)``:
    fluid plus wall particles (explicit, as in the seed), or the safeguard
    ``(I - dt nu L_ff) u* = u^n + dt nu L_fw u_w`` (semi-implicit, BiCGSTAB with a Jacobi
    preconditioner on the assembled sparse operator); then ``r* = r^n + dt u*``;
-2. face velocities ``u_e*, v_n*`` by the weighted interpolation, wall faces at the wall velocity;
+2. face velocities ``u_e*, v_n*`` by the weighted interpolation (``Settings.face_interpolation``),
+   wall faces at the wall velocity;
    the five-point pressure equation (factorised once, :class:`PressureSolver`);
 3. final step with the bilinear pressure gradient at each particle:
    ``u^{n+1} = u* - dt grad(p)/rho``, ``r^{n+1} = r* - dt^2 grad(p)/rho``;
 4. particles kept inside the box and managed (:func:`manage_particles`), then sorted by cell.
+   A particle added into a hole takes the quadratic least-squares interpolation of its
+   neighbours (``Settings.refill_interpolation``): holes open and are refilled all the time in a
+   shear flow (in the 128^2 cavity at Re 1000 about 2 % of the particles are replaced per step), and
+   the weighted average's smoothing, ``~ c re^2 lap(u)`` per replacement, would act as an
+   artificial viscosity of that many replacements per unit time times ``c re^2``.
 
 The steady residual is ``max |u_face(t) - u_face(t - T)| / T`` on the projected (divergence-free)
 face field over windows of ``T = steady_window`` time units (particle velocities change along paths
@@ -34,7 +40,7 @@ from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError, 
 from partflow.io import load_checkpoint, save_checkpoint
 from partflow.mppm.diagnostics import recirculation_flow_rate
 from partflow.mppm.impl.diffusion import explicit_diffusion, implicit_diffusion
-from partflow.mppm.interpolation import face_velocities, interpolate_to_points, pressure_gradient_at
+from partflow.mppm.interpolation import INTERPOLATIONS, face_velocities, interpolate_to_points, pressure_gradient_at
 from partflow.mppm.mesh import PressureMesh
 from partflow.mppm.particles import manage_particles
 from partflow.mppm.pressure import PressureSolver
@@ -92,7 +98,9 @@ class Settings:
     """Numerical choices of a run (all reported in the study set-ups).
 
     ``diffusion``: "ps" or "sd"; ``scheme``: "explicit" or "implicit"; ``dt``: fixed step or None for
-    the CFL rule; ``min_distance`` in spacings; ``blowup_speed`` in units of ``velocity_scale``.
+    the CFL rule; ``min_distance`` in spacings; ``blowup_speed`` in units of ``velocity_scale``;
+    ``face_interpolation`` and ``refill_interpolation``: "weighted" (the seed's average) or
+    "quadratic" (weighted least squares) for the face velocities and for particles added into holes.
     """
 
     diffusion: str = "sd"
@@ -107,6 +115,8 @@ class Settings:
     blowup_speed: float = 10.0
     solver_tolerance: float = 1e-8
     steady_window: float = 1.0
+    face_interpolation: str = "weighted"
+    refill_interpolation: str = "quadratic"
 
     def __post_init__(self) -> None:
         check_choice("diffusion", self.diffusion, ("ps", "sd"))
@@ -121,6 +131,8 @@ class Settings:
         check_real("blowup_speed", self.blowup_speed, low=1.0)
         check_real("solver_tolerance", self.solver_tolerance, low=0.0, high=1.0, low_open=True)
         check_real("steady_window", self.steady_window, low=0.0, low_open=True)
+        check_choice("face_interpolation", self.face_interpolation, tuple(INTERPOLATIONS))
+        check_choice("refill_interpolation", self.refill_interpolation, tuple(INTERPOLATIONS))
 
 
 @dataclass
@@ -207,13 +219,15 @@ class Stepper:
                                         f"at step {step}, t = {time:.6g}", step=step, time=time)
         return out
 
-    def sample(self, points: np.ndarray, positions: np.ndarray, velocities: np.ndarray) -> np.ndarray:
-        """Weighted interpolation of particle velocities (wall particles included) at ``points``."""
+    def sample(self, points: np.ndarray, positions: np.ndarray, velocities: np.ndarray,
+               method: str = "weighted") -> np.ndarray:
+        """Particle velocities (wall particles included) interpolated at ``points`` by ``method``
+        (:func:`interpolate_to_points`)."""
         walls = self.problem.walls
         mesh = self.problem.mesh
         return interpolate_to_points(points, np.concatenate([positions, walls.positions]),
                                      np.concatenate([velocities, walls.velocities]),
-                                     self.problem.influence_radius, mesh.lower, mesh.upper)
+                                     self.problem.influence_radius, mesh.lower, mesh.upper, method)
 
     def constrain(self, positions: np.ndarray, margin: float) -> np.ndarray:
         """Move ``positions`` back into the fluid region in place (:attr:`Problem.constrain`, default:
@@ -246,7 +260,7 @@ class Stepper:
         walls = problem.walls
         u_face, v_face = face_velocities(mesh, np.concatenate([r_star, walls.positions]),
                                          np.concatenate([u_star, walls.velocities]), problem.influence_radius,
-                                         problem.closed_u, problem.closed_v)
+                                         problem.closed_u, problem.closed_v, settings.face_interpolation)
         if problem.outflow is not None:
             problem.outflow(u_face)
         pressure, u_face, v_face = self.pressure_solver.project(u_face, v_face, dt, settings.rho)
@@ -259,7 +273,8 @@ class Stepper:
             positions, velocities = positions[kept], velocities[kept]
         positions, velocities, counts = manage_particles(
             positions, velocities, mesh.lower, mesh.upper, problem.spacing, settings.min_distance * problem.spacing,
-            settings.max_per_cell, self.sample, fillable=problem.fillable)
+            settings.max_per_cell, lambda *args: self.sample(*args, settings.refill_interpolation),
+            fillable=problem.fillable)
         order = spatial_order(positions, problem.influence_radius, self.box)
         state.positions, state.velocities = positions[order], velocities[order]
         state.u_face, state.v_face, state.pressure = u_face, v_face, pressure

@@ -24,7 +24,12 @@ Laplacian is one-sided there.
 Reattachment length ``x1``: the first change of sign from negative to positive of the near-wall
 velocity (the first row of x-faces, ``y = dy/2``, proportional to the wall shear) on the lower wall
 behind the step, by linear interpolation; ``x4 < x < x5``: the separated region on the upper wall
-(Armaly's notation), where it appears.
+(Armaly's notation), where it appears. :func:`separation_lengths` reads these rows from the projected
+face field; :func:`particle_separation_lengths` samples the particle velocities at the same points
+with the quadratic least-squares interpolation. The face field is the seed's weighted average over
+``re = 3.1 h_p``, which next to a wall is one-sided and biased towards the faster interior (17 %
+high at the first face of a lattice in Poiseuille flow), so the particle sample is the measurement
+of the MPPM solution; both are reported.
 """
 
 from __future__ import annotations
@@ -232,6 +237,21 @@ def separation_lengths(mesh: PressureMesh, u_face: np.ndarray, step_height: floa
     x1 = math.nan if lower is None else lower[1]
     x4, x5 = (math.nan, math.nan) if upper is None else upper
     return Separation(x1=x1 / step_height, x4=x4 / step_height, x5=x5 / step_height)
+
+
+def particle_separation_lengths(stepper: Stepper, state: State, step_height: float,
+                                method: str = "quadratic") -> Separation:
+    """:func:`separation_lengths` with the two near-wall rows (``y = dy/2`` and ``H - dy/2``, the
+    x-face abscissae behind the step) sampled from the particles by ``method``
+    (:meth:`Stepper.sample`) instead of taken from the face field."""
+    mesh = stepper.problem.mesh
+    x = mesh.x_faces()
+    behind = np.flatnonzero(x > 1e-12)
+    rows = np.zeros((mesh.nx + 1, mesh.ny))
+    for column, y in ((0, mesh.lower[1] + 0.5 * mesh.dy), (-1, mesh.upper[1] - 0.5 * mesh.dy)):
+        points = np.c_[x[behind], np.full(behind.size, y)]
+        rows[behind, column] = stepper.sample(points, state.positions, state.velocities, method)[:, 0]
+    return separation_lengths(mesh, rows, step_height)
 
 
 @dataclass(frozen=True)

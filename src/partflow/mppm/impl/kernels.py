@@ -1,8 +1,11 @@
-"""Numba kernels of MPPM: weighted particle-to-point interpolation and the bilinear pressure gradient.
+"""Numba kernels of MPPM: particle-to-point interpolation and the bilinear pressure gradient.
 
 Interpolation (seed slide "Pressure equation", facial velocity interpolation):
 
     f(x) = sum_p f_p w(|x_p - x|, re) / sum_p w(|x_p - x|, re),   w(r, re) = re/r - 1 (r < re).
+
+:func:`quadratic_interpolation` fits ``f ~ c . (1, dx, dy, dx^2, dx dy, dy^2)`` by weighted least
+squares with the same weight and returns ``c_0`` (exact for quadratic fields).
 
 ``w`` is singular at r = 0; distances are floored at ``1e-9 re`` so a particle sitting on the
 point dominates instead of dividing by zero. Each point scans the particles of the neighbour-search
@@ -60,6 +63,13 @@ def _slice_sums(sorted_positions, values, first, end, ox, oy, re, floor):
     return wsum, acc0, acc1
 
 
+@nb.njit(cache=True)
+def _slice_scratch(reach, cells):
+    """Per-thread ``(ranges, shifts)`` for :func:`candidate_ranges`."""
+    capacity = range_capacity(reach, cells)
+    return np.empty((capacity, 2), dtype=np.int64), np.empty((capacity, 2))
+
+
 @nb.njit(cache=True, parallel=True)
 def weighted_interpolation(points, values, re, cells, out):
     """``out[m] = sum_p values[p] w_pm / sum_p w_pm`` over the particles within re of ``points[m]``
@@ -70,9 +80,7 @@ def weighted_interpolation(points, values, re, cells, out):
     sorted_positions = cells.sorted_positions
     m = points.shape[0]
     for ch in nb.prange((m + CHUNK - 1) // CHUNK):
-        capacity = range_capacity(reach, cells)
-        ranges = np.empty((capacity, 2), dtype=np.int64)
-        shifts = np.empty((capacity, 2))
+        ranges, shifts = _slice_scratch(reach, cells)
         for q in range(ch * CHUNK, min(m, (ch + 1) * CHUNK)):
             x = points[q, 0]
             y = points[q, 1]
@@ -91,6 +99,111 @@ def weighted_interpolation(points, values, re, cells, out):
             else:
                 out[q, 0] = np.nan
                 out[q, 1] = np.nan
+
+
+QUADRATIC_TERMS = 6
+PIVOT_FLOOR = 1e-12
+
+
+@nb.njit(cache=True, inline="always")
+def _quadratic_basis(dx, dy, basis):
+    basis[0] = 1.0
+    basis[1] = dx
+    basis[2] = dy
+    basis[3] = dx * dx
+    basis[4] = dx * dy
+    basis[5] = dy * dy
+
+
+@nb.njit(cache=True)
+def _constant_term(moment, rhs):
+    """Gaussian elimination with partial pivoting of ``moment c = rhs`` (6 x 6, two right-hand
+    sides, both overwritten); returns ``(c_0 of column 0, c_0 of column 1, ok)``, ``ok`` False when a
+    pivot falls below :data:`PIVOT_FLOOR` times the largest diagonal entry (too few or collinear
+    neighbours)."""
+    n = QUADRATIC_TERMS
+    scale = 0.0
+    for k in range(n):
+        scale = max(scale, abs(moment[k, k]))
+    for k in range(n):
+        p = k
+        for r in range(k + 1, n):
+            if abs(moment[r, k]) > abs(moment[p, k]):
+                p = r
+        if abs(moment[p, k]) <= PIVOT_FLOOR * scale:
+            return 0.0, 0.0, False
+        if p != k:
+            for c in range(n):
+                moment[k, c], moment[p, c] = moment[p, c], moment[k, c]
+            rhs[k, 0], rhs[p, 0] = rhs[p, 0], rhs[k, 0]
+            rhs[k, 1], rhs[p, 1] = rhs[p, 1], rhs[k, 1]
+        for r in range(k + 1, n):
+            f = moment[r, k] / moment[k, k]
+            for c in range(k, n):
+                moment[r, c] -= f * moment[k, c]
+            rhs[r, 0] -= f * rhs[k, 0]
+            rhs[r, 1] -= f * rhs[k, 1]
+    for k in range(n - 1, -1, -1):
+        for c in range(k + 1, n):
+            rhs[k, 0] -= moment[k, c] * rhs[c, 0]
+            rhs[k, 1] -= moment[k, c] * rhs[c, 1]
+        rhs[k, 0] /= moment[k, k]
+        rhs[k, 1] /= moment[k, k]
+    return rhs[0, 0], rhs[0, 1], True
+
+
+@nb.njit(cache=True, parallel=True)
+def quadratic_interpolation(points, values, re, cells, out):
+    """Weighted least-squares fit of a quadratic to the particles within re of each point:
+
+        min_c sum_p w(r_pm, re) (f_p - c . b(x_p - x_m))^2,   b = (1, dx, dy, dx^2, dx dy, dy^2)/re^k,
+
+    ``out[m] = c_0`` (exact for quadratic fields, error O(re^3) instead of the weighted average's
+    O(re^2) smoothing). Points whose moment matrix is singular (fewer than six neighbours, or all on
+    a line) take the weighted average; NaN if no particle lies within re."""
+    floor = 1e-9 * re
+    inv_re = 1.0 / re
+    reach = reach_of(re, cells)
+    sorted_positions = cells.sorted_positions
+    m = points.shape[0]
+    for ch in nb.prange((m + CHUNK - 1) // CHUNK):
+        ranges, shifts = _slice_scratch(reach, cells)
+        moment = np.empty((QUADRATIC_TERMS, QUADRATIC_TERMS))
+        rhs = np.empty((QUADRATIC_TERMS, 2))
+        basis = np.empty(QUADRATIC_TERMS)
+        for q in range(ch * CHUNK, min(m, (ch + 1) * CHUNK)):
+            x = points[q, 0]
+            y = points[q, 1]
+            moment[:] = 0.0
+            rhs[:] = 0.0
+            for r in range(candidate_ranges(x, y, reach, cells, ranges, shifts)):
+                for s in range(ranges[r, 0], ranges[r, 1]):
+                    dx = sorted_positions[s, 0] + shifts[r, 0] - x
+                    dy = sorted_positions[s, 1] + shifts[r, 1] - y
+                    dist = np.sqrt(dx * dx + dy * dy)
+                    if dist >= re:
+                        continue
+                    w = re / max(dist, floor) - 1.0
+                    _quadratic_basis(dx * inv_re, dy * inv_re, basis)
+                    for a in range(QUADRATIC_TERMS):
+                        wa = w * basis[a]
+                        rhs[a, 0] += wa * values[s, 0]
+                        rhs[a, 1] += wa * values[s, 1]
+                        for b in range(a, QUADRATIC_TERMS):
+                            moment[a, b] += wa * basis[b]
+            wsum = moment[0, 0]
+            if wsum <= 0.0:
+                out[q, 0] = np.nan
+                out[q, 1] = np.nan
+                continue
+            mean0 = rhs[0, 0] / wsum
+            mean1 = rhs[0, 1] / wsum
+            for a in range(QUADRATIC_TERMS):
+                for b in range(a):
+                    moment[a, b] = moment[b, a]
+            c0, c1, ok = _constant_term(moment, rhs)
+            out[q, 0] = c0 if ok else mean0
+            out[q, 1] = c1 if ok else mean1
 
 
 @nb.njit(cache=True, parallel=True)
