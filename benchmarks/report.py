@@ -82,10 +82,12 @@ def render(data: dict) -> str:
             s = r["stats"]
             lines.append(f"| {r['name']} | {s['median']:.4g} | {s['min']:.4g} | {s['rounds']} | {extra} |")
         lines.append("")
-    cavity = Path("reports/sections/cavity_cpu_time.md")
-    if cavity.exists():
-        lines += ["## Cavity: CPU time of the diffusion operator (from `partflow verify`, study cavity_cpu_time)", "",
-                  cavity.read_text(encoding="utf-8").split("\n", 1)[1].replace("](figures/", "](figures/")]
+    for size, section in (("full size, `partflow verify --full --out reports/full`", "reports/full/sections"),
+                          ("quick size, `nox -s verify`", "reports/sections")):
+        cavity = Path(section) / "cavity_cpu_time.md"
+        if cavity.exists():
+            lines += [f"## Cavity: CPU time of the diffusion operator ({size}, study cavity_cpu_time)", "",
+                      cavity.read_text(encoding="utf-8").split("\n", 1)[1], ""]
     return "\n".join(lines)
 
 

@@ -42,15 +42,17 @@ def test_diffusion_operator(benchmark, evolved, threads):
     benchmark.pedantic(diffusion, rounds=10, iterations=1, warmup_rounds=1)
 
 
-def test_face_interpolation(benchmark, evolved, threads):
-    """The weighted interpolation of particle (and wall) velocities to every open face."""
+@pytest.mark.parametrize("method", ["weighted", "quadratic"])
+def test_face_interpolation(benchmark, evolved, threads, method):
+    """Interpolation of particle (and wall) velocities to every open face: the seed's weighted
+    average (what a step uses) and the quadratic least-squares fit (what refilled particles use)."""
     stepper, state = evolved
     problem = stepper.problem
     cloud = np.concatenate([state.positions, problem.walls.positions])
     values = np.concatenate([state.velocities, problem.walls.velocities])
-    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, method=method)
     benchmark.pedantic(face_velocities, args=(problem.mesh, cloud, values, problem.influence_radius,
-                                              problem.closed_u, problem.closed_v),
+                                              problem.closed_u, problem.closed_v, method),
                        rounds=10, iterations=1, warmup_rounds=1)
 
 

@@ -75,7 +75,7 @@ def study_fv(ctx: StudyContext) -> StudyResult:
     for re in ctx.cases([r for r in REYNOLDS if fv_sizes(ctx, r)], "cavity FV"):
         samples, curves = {}, {}
         for n in fv_sizes(ctx, re):
-            result = fv_run(n, re)
+            result = fv_run(run_root(ctx), n, re)
             u_g, v_g = ghia(re)
             u = fv_velocity(result, centreline_points(u_g.coord, True))[0]
             v = fv_velocity(result, centreline_points(v_g.coord, False))[1]
@@ -138,7 +138,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
         samples: dict[str, dict[int, np.ndarray]] = {"ps": {}, "sd": {}}
         histories, curves = {}, {}
         for n in meshes:
-            fv = fv_run(n, re)
+            fv = fv_run(root, n, re)
             u_g, v_g = ghia(re)
             fv_u = fv_velocity(fv, centreline_points(u_g.coord, True))[0]
             fv_v = fv_velocity(fv, centreline_points(v_g.coord, False))[1]

@@ -23,12 +23,13 @@ from partflow.mppm.diagnostics import (  # noqa: E402
     profile_deviation,
     stream_function,
 )
+from partflow.mppm.mesh import PressureMesh  # noqa: E402
 from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
 from verification.framework import (  # noqa: E402
     StudyContext,
     read_reference,
 )
-from verification.studies.common import run_or_last_checkpoint, save_figure  # noqa: E402
+from verification.studies.common import cached_mac_run, run_or_last_checkpoint, save_figure  # noqa: E402
 
 REYNOLDS = (100, 400, 1000)
 FV_TOLERANCE = 1e-6
@@ -86,8 +87,12 @@ def deviation_row(u_ghia: GhiaProfile, v_ghia: GhiaProfile, u: np.ndarray, v: np
 
 
 @functools.cache
-def fv_run(n: int, re: int) -> FVCavityResult:
-    return solve_cavity_fv(n, float(re), t_end=100.0, steady_tolerance=FV_TOLERANCE)
+def fv_run(root: str, n: int, re: int) -> FVCavityResult:
+    """The FV reference on the ``n x n`` mesh to its steady state or t = 100, kept in ``root/fv_*.npz``."""
+    path = Path(root) / f"fv_re{re}_n{n}_t100_tol{FV_TOLERANCE:g}.npz"
+    return cached_mac_run(path, lambda: solve_cavity_fv(n, float(re), t_end=100.0, steady_tolerance=FV_TOLERANCE),
+                          lambda fields, history, scalars: FVCavityResult(
+                              mesh=PressureMesh(n, n), reynolds=float(re), **fields, history=history, **scalars))
 
 
 def fv_velocity(result: FVCavityResult, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -14,6 +14,8 @@ import pandas as pd  # noqa: E402
 
 from partflow.convergence import observed_order, pairwise_orders  # noqa: E402
 from partflow.errors import SimulationBlowUpError  # noqa: E402
+from partflow.fv.mac import MACResult  # noqa: E402
+from partflow.io import load_checkpoint, save_checkpoint  # noqa: E402
 from partflow.mppm.solver import State, Stepper, load_state  # noqa: E402
 
 
@@ -98,3 +100,22 @@ def run_or_last_checkpoint(run: Callable[[], tuple[Stepper, State]], setup: Call
             state, _ = load_state(error.checkpoint)
         return stepper, state, (f"blew up at step {error.step}, t = {error.time:.4g} "
                                 f"(last checkpoint t = {state.time:.4g})")
+
+
+MAC_FIELDS = ("u_face", "v_face", "pressure")
+MAC_SCALARS = ("time", "steps", "dt", "steady", "residual")
+
+
+def cached_mac_run(path: Path, compute: Callable[[], MACResult],
+                   build: Callable[[dict[str, np.ndarray], list[tuple[float, ...]], dict], MACResult]) -> MACResult:
+    """A finite-volume (MAC) run kept in the npz file ``path``: ``build(fields, history, scalars)``
+    when the file exists, else ``compute()``, saved there (a long reference run is made once per
+    checkout; delete the file to recompute it)."""
+    if path.exists():
+        arrays, meta = load_checkpoint(path)
+        return build({k: arrays[k] for k in MAC_FIELDS}, [tuple(row) for row in arrays["history"].tolist()], meta)
+    result = compute()
+    save_checkpoint(path, {**{k: getattr(result, k) for k in MAC_FIELDS},
+                           "history": np.asarray(result.history, dtype=float)},
+                    {k: getattr(result, k) for k in MAC_SCALARS})
+    return result

@@ -15,7 +15,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from partflow.fv.step import FVStepResult, solve_step_fv  # noqa: E402
-from partflow.io import load_checkpoint, save_checkpoint  # noqa: E402
 from partflow.mppm.diagnostics import face_velocity_at  # noqa: E402
 from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
 from partflow.mppm.step import (  # noqa: E402
@@ -27,7 +26,7 @@ from partflow.mppm.step import (  # noqa: E402
     setup,
 )
 from verification.framework import StudyContext, read_reference  # noqa: E402
-from verification.studies.common import run_or_last_checkpoint, save_figure  # noqa: E402
+from verification.studies.common import cached_mac_run, run_or_last_checkpoint, save_figure  # noqa: E402
 
 UPSTREAM = 2.0
 DOWNSTREAM = 20.0
@@ -70,23 +69,21 @@ def fv_run(root: str, n: int, re: float, downstream: float = DOWNSTREAM, t_end: 
     """The FV reference run, kept in ``root/fv_*.npz`` (a long run is computed once per checkout); a run
     beyond ``t = 100`` continues the ``t = 100`` run (or is that run, when it is steady already)."""
     path = Path(root) / f"fv_re{re:g}_n{n}_ld{downstream:g}_t{t_end:g}_tol{FV_TOLERANCE:g}.npz"
-    if path.exists():
-        arrays, meta = load_checkpoint(path)
-        mesh = geometry(n, downstream).mesh()
-        return FVStepResult(geometry=geometry(n, downstream), mesh=mesh, reynolds=float(re),
-                            u_face=arrays["u_face"], v_face=arrays["v_face"], pressure=arrays["pressure"],
-                            separation=separation_lengths(mesh, arrays["u_face"], geometry(n, downstream).step_height),
-                            history=[tuple(row) for row in arrays["history"].tolist()], **meta)
-    start = fv_run(root, n, re, downstream, START_TIME) if t_end > START_TIME else None
-    result = solve_step_fv(geometry(n, downstream), float(re), t_end=t_end, steady_tolerance=FV_TOLERANCE,
-                           initial=start if start is not None and not start.steady else None)
-    if start is not None and start.steady:
-        result = start
-    save_checkpoint(path, {"u_face": result.u_face, "v_face": result.v_face, "pressure": result.pressure,
-                           "history": np.asarray(result.history, dtype=float)},
-                    {"time": result.time, "steps": result.steps, "dt": result.dt, "steady": result.steady,
-                     "residual": result.residual})
-    return result
+    shape = geometry(n, downstream)
+
+    def compute() -> FVStepResult:
+        start = fv_run(root, n, re, downstream, START_TIME) if t_end > START_TIME else None
+        if start is not None and start.steady:
+            return start
+        return solve_step_fv(shape, float(re), t_end=t_end, steady_tolerance=FV_TOLERANCE, initial=start)
+
+    def build(fields: dict[str, np.ndarray], history: list, scalars: dict) -> FVStepResult:
+        mesh = shape.mesh()
+        return FVStepResult(geometry=shape, mesh=mesh, reynolds=float(re), **fields,
+                            separation=separation_lengths(mesh, fields["u_face"], shape.step_height),
+                            history=history, **scalars)
+
+    return cached_mac_run(path, compute, build)
 
 
 def run_root(ctx: StudyContext) -> str:
