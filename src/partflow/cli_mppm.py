@@ -24,7 +24,7 @@ from tqdm import tqdm
 from partflow.errors import PartflowError, SimulationBlowUpError
 from partflow.io import save_checkpoint, write_mesh_vtk, write_particles_vtk
 from partflow.mppm import cavity, step
-from partflow.mppm.solver import HISTORY_COLUMNS, Settings, State, Stepper, load_state, run
+from partflow.mppm.solver import HISTORY_COLUMNS, Settings, State, Stepper, load_state, run, settings_from_meta
 from partflow.validation import check_integer, check_real
 
 CHECKPOINT_NAME = "checkpoint.npz"
@@ -110,7 +110,7 @@ def _run_case_command(args: argparse.Namespace, name: str, case_type: type, prob
         if args.resume:
             state, meta = load_state(checkpoint)
             case = case_type(**meta["case"])  # type: ignore[arg-type]
-            stepper = Stepper(problem(case), Settings(**meta["settings"]))
+            stepper = Stepper(problem(case), settings_from_meta(meta["settings"]))
         else:
             case = new_case()
             settings = Settings(diffusion=args.diffusion, scheme=args.scheme, cfl=args.cfl, dt=args.dt)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from partflow.errors import InvalidArgumentError
+from partflow.mppm.impl.kernels import _constant_term
 from partflow.mppm.interpolation import ghost_padded_pressure, interpolate_to_points, pressure_gradient_at
 from partflow.mppm.mesh import PressureMesh
 
@@ -103,3 +104,26 @@ def test_interpolation_method_is_checked():
     positions = np.array([[0.1, 0.1], [0.2, 0.1]])
     with pytest.raises(InvalidArgumentError, match="method = 'cubic' is not one of"):
         interpolate_to_points(np.array([[0.1, 0.1]]), positions, np.zeros(2), 0.1, (0, 0), (1, 1), method="cubic")
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_elimination_with_row_swaps_matches_numpy(seed):
+    # a non-symmetric matrix with a small leading pivot forces row swaps in every column
+    rng = np.random.default_rng(seed)
+    matrix = rng.normal(size=(6, 6))
+    matrix[0, 0] = 1e-3
+    rhs = rng.normal(size=(6, 2))
+    expected = np.linalg.solve(matrix, rhs)[0]
+    c0, c1, ok = _constant_term(matrix.copy(), rhs.copy())
+    assert ok and np.allclose([c0, c1], expected, rtol=1e-10, atol=1e-12)
+    singular = matrix.copy()
+    singular[5] = singular[4]
+    assert not _constant_term(singular, rhs.copy())[2]
+
+
+def test_quadratic_interpolation_with_a_particle_on_the_point_returns_its_value():
+    rng = np.random.default_rng(4)
+    positions = np.r_[[[0.5, 0.5]], rng.uniform(0.4, 0.6, (40, 2))]
+    values = rng.normal(size=41)
+    out = interpolate_to_points(np.array([[0.5, 0.5]]), positions, values, 0.1, (0, 0), (1, 1), method="quadratic")
+    assert out[0] == pytest.approx(values[0], abs=1e-6)

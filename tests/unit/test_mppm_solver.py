@@ -1,11 +1,13 @@
 """MPPM solver: stepping, checkpoint/resume equivalence, blow-up and argument errors."""
 
+from dataclasses import asdict
+
 import numpy as np
 import pytest
 
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.mppm.cavity import CavityCase, setup
-from partflow.mppm.solver import Settings, run
+from partflow.mppm.solver import Settings, run, settings_from_meta
 
 
 def small(diffusion="sd", reynolds=100.0, **settings):
@@ -74,21 +76,39 @@ def test_refilled_particles_take_the_refill_interpolation(refill):
     stepper, state = small(refill_interpolation=refill)
     state.positions = state.positions[1:]  # leave one lattice cell empty
     state.velocities = state.velocities[1:]
-    methods, original = [], stepper.sample
+    calls, original = [], stepper.sample
 
     def recording(points, positions, velocities, method="weighted"):
-        methods.append(method)
-        return original(points, positions, velocities, method)
+        out = original(points, positions, velocities, method)
+        calls.append((method, points.copy(), out.copy()))
+        return out
 
     stepper.sample = recording
     stepper.advance(state)
-    assert methods == [refill]
+    assert [c[0] for c in calls] == [refill]
+    _, points, values = calls[0]
+    for point, value in zip(points, values, strict=True):  # the added particles carry what the sampler returned
+        k = int(np.argmin(np.hypot(*(state.positions - point).T)))
+        assert np.array_equal(state.positions[k], point) and np.array_equal(state.velocities[k], value)
+
+
+@pytest.mark.parametrize("refill", ["quadratic", "weighted"])
+def test_refill_interpolation_of_a_quadratic_field(refill):
     # the quadratic fit is exact for a quadratic field; the seed's average smooths it, which each
     # refill would add to the flow as an artificial viscosity
+    stepper, state = small()
     field = lambda p: np.c_[p[:, 0] ** 2 - p[:, 1] ** 2, 2.0 * p[:, 0] * p[:, 1]]  # noqa: E731
-    centre = np.array([[0.4375, 0.5625]])
-    error = np.abs(original(centre, state.positions, field(state.positions), refill) - field(centre)).max()
+    centre = np.array([[0.45, 0.55]])  # between lattice particles
+    error = np.abs(stepper.sample(centre, state.positions, field(state.positions), refill) - field(centre)).max()
     assert (error < 1e-10) if refill == "quadratic" else (error > 1e-3)
+
+
+def test_checkpoints_written_before_the_interpolation_options_resume_with_the_weighted_average():
+    saved = asdict(Settings())
+    del saved["face_interpolation"], saved["refill_interpolation"]
+    legacy = settings_from_meta(saved)
+    assert (legacy.face_interpolation, legacy.refill_interpolation) == ("weighted", "weighted")
+    assert settings_from_meta(asdict(Settings())) == Settings()
 
 
 def test_time_step_above_the_stability_limits_is_refused():

@@ -110,14 +110,23 @@ def test_mppm_step_short_run(diffusion):
     assert state.left > 0 and state.added > 0  # outlet removal and inlet injection happen
 
 
-def test_particle_separation_samples_the_near_wall_rows_of_the_particles():
+@pytest.mark.parametrize("method", ["quadratic", "weighted"])
+def test_particle_separation_samples_the_near_wall_rows_of_the_particles(method):
     stepper, state = small()
-    # particles carrying u = x - 2 near the lower wall (reattachment at x = 2) and u = 1 elsewhere
-    state.velocities = np.c_[np.where(state.positions[:, 1] < 1.0, state.positions[:, 0] - 2.0, 1.0),
-                             np.zeros(state.positions.shape[0])]
-    stepper.problem.walls.velocities[:] = 0.0
-    sep = particle_separation_lengths(stepper, state, step_height=0.5)
-    assert sep.x1 == pytest.approx(2.0 / 0.5, rel=0.05)
+    walls = stepper.problem.walls
+    # u = x - 2 + 5 y^2 on fluid and wall particles: linear in x, so the zero crossing of the row
+    # y = dy/2 is exact under linear interpolation, at x = 2 - 5 (dy/2)^2; curved in y, which the
+    # weighted average smooths (its row is biased by O(re^2 u_yy))
+    for cloud in (state, walls):
+        cloud.velocities[:] = np.c_[cloud.positions[:, 0] - 2.0 + 5.0 * cloud.positions[:, 1] ** 2,
+                                    np.zeros(cloud.positions.shape[0])]
+    y0 = 0.5 * stepper.problem.mesh.dy
+    exact = (2.0 - 5.0 * y0 * y0) / 0.5
+    sep = particle_separation_lengths(stepper, state, step_height=0.5, method=method)
+    if method == "quadratic":
+        assert sep.x1 == pytest.approx(exact, rel=1e-9)
+    else:
+        assert abs(sep.x1 - exact) > 0.01 * exact
     assert math.isnan(sep.x4)
 
 

@@ -184,8 +184,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
         elif re == 100:
             checks.append(Check("cavity_mppm", f"SD max deviation at {meshes[-1]}^2, Re 100 (guard)", worst_of["SD"],
                                 0.0, 0.05,
-                                "quick-size regression guard, not the target: FV alone deviates ~0.01 at 32^2, and at "
-                                "t = 20 the flow is still a few per cent from its steady state"))
+                                "quick-size regression guard, not the target: FV alone deviates ~0.01 on 32^2-128^2, "
+                                f"and at t = {t_end:g} the flow is still a few per cent from its steady state"))
         if len(meshes) >= 2:
             h = 1.0 / np.asarray(meshes, dtype=float)
             orders = []

@@ -40,7 +40,8 @@ def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.
                           method: str = "weighted") -> np.ndarray:
     """``values`` (``(n,)`` or ``(n, 2)``) of the particles within ``re`` interpolated to each point,
     by the seed's weighted average (``method="weighted"``) or the weighted least-squares quadratic
-    (``"quadratic"``; where fewer than six particles or collinear ones are in reach, the weighted average).
+    (``"quadratic"``; where its moment matrix is singular, e.g. fewer than six particles in reach, the
+    weighted average).
 
     Raises :class:`InvalidArgumentError` if a point has no particle within ``re``.
     """

@@ -372,6 +372,16 @@ def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float
     return state
 
 
+LEGACY_SETTINGS = {"face_interpolation": "weighted", "refill_interpolation": "weighted"}
+
+
+def settings_from_meta(saved: dict) -> Settings:
+    """The :class:`Settings` stored in a checkpoint's metadata. A checkpoint written before an option
+    existed ran with that option's earlier behaviour (:data:`LEGACY_SETTINGS`: the weighted average
+    for faces and for refilled particles), so resuming it keeps that behaviour."""
+    return Settings(**{**LEGACY_SETTINGS, **saved})
+
+
 def run_resumable(stepper: Stepper, state: State, case: dict[str, object], t_end: float,
                   directory: str | Path | None = None, *, checkpoint_every: int = 1000,
                   callback: Callback | None = None) -> State:
@@ -381,7 +391,9 @@ def run_resumable(stepper: Stepper, state: State, case: dict[str, object], t_end
     checkpoint = None if directory is None else Path(directory) / "checkpoint.npz"
     if checkpoint is not None and checkpoint.exists():
         saved, meta = load_state(checkpoint)
-        if meta.get("case") == case and meta.get("settings") == asdict(stepper.settings):
+        saved_settings = meta.get("settings")
+        if (meta.get("case") == case and isinstance(saved_settings, dict)
+                and asdict(settings_from_meta(saved_settings)) == asdict(stepper.settings)):
             state = saved
             if state.time >= t_end * (1.0 - 1e-12):
                 return state

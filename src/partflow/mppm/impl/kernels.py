@@ -119,8 +119,8 @@ def _quadratic_basis(dx, dy, basis):
 def _constant_term(moment, rhs):
     """Gaussian elimination with partial pivoting of ``moment c = rhs`` (6 x 6, two right-hand
     sides, both overwritten); returns ``(c_0 of column 0, c_0 of column 1, ok)``, ``ok`` False when a
-    pivot falls below :data:`PIVOT_FLOOR` times the largest diagonal entry (too few or collinear
-    neighbours)."""
+    pivot falls below :data:`PIVOT_FLOOR` times the largest diagonal entry (the matrix is singular
+    when there are fewer than six neighbours or all lie on one conic: a line, two lines, a circle)."""
     n = QUADRATIC_TERMS
     scale = 0.0
     for k in range(n):
@@ -159,8 +159,9 @@ def quadratic_interpolation(points, values, re, cells, out):
         min_c sum_p w(r_pm, re) (f_p - c . b(x_p - x_m))^2,   b = (1, dx, dy, dx^2, dx dy, dy^2)/re^k,
 
     ``out[m] = c_0`` (exact for quadratic fields, error O(re^3) instead of the weighted average's
-    O(re^2) smoothing). Points whose moment matrix is singular (fewer than six neighbours, or all on
-    a line) take the weighted average; NaN if no particle lies within re."""
+    O(re^2) smoothing). Points whose moment matrix is (numerically) singular (:func:`_constant_term`)
+    take the weighted average; NaN if no particle lies within re. The fit is not bounded by the
+    neighbours' values: next to a jump in the data (the lid corners) it can overshoot them."""
     floor = 1e-9 * re
     inv_re = 1.0 / re
     reach = reach_of(re, cells)
