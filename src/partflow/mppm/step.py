@@ -243,11 +243,12 @@ def particle_separation_lengths(stepper: Stepper, state: State, step_height: flo
                                 method: str = "quadratic") -> Separation:
     """:func:`separation_lengths` with the two near-wall rows (``y = dy/2`` and ``H - dy/2``, the
     x-face abscissae behind the step) sampled from the particles by ``method``
-    (:meth:`Stepper.sample`) instead of taken from the face field."""
+    (:meth:`Stepper.sample`) instead of taken from the face field. The outlet faces keep the face
+    field's value: they are set by the outflow condition, and a fit there would be one-sided."""
     mesh = stepper.problem.mesh
     x = mesh.x_faces()
-    behind = np.flatnonzero(x > 1e-12)
-    rows = np.zeros((mesh.nx + 1, mesh.ny))
+    behind = np.flatnonzero((x > 1e-12) & (x < mesh.upper[0] - 1e-12))
+    rows = np.array(state.u_face, dtype=float, copy=True)
     for column, y in ((0, mesh.lower[1] + 0.5 * mesh.dy), (-1, mesh.upper[1] - 0.5 * mesh.dy)):
         points = np.c_[x[behind], np.full(behind.size, y)]
         rows[behind, column] = stepper.sample(points, state.positions, state.velocities, method)[:, 0]
