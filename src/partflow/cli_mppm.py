@@ -133,7 +133,7 @@ def _run_case_command(args: argparse.Namespace, name: str, case_type: type, prob
             write_fields(out, stepper, state, 0)
         try:
             state = run(stepper, state, t_end, checkpoint_path=checkpoint, checkpoint_every=every, meta=meta,
-                        callback=progress)
+                        callback=progress, resumed_from=checkpoint if args.resume else None)
         finally:
             bar.close()
         history = state.history_array()

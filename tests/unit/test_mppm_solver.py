@@ -7,7 +7,7 @@ import pytest
 
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.mppm.cavity import CavityCase, setup
-from partflow.mppm.solver import Settings, run, settings_from_meta
+from partflow.mppm.solver import Settings, run, run_resumable, settings_from_meta
 
 
 def small(diffusion="sd", reynolds=100.0, **settings):
@@ -53,6 +53,25 @@ def test_blow_up_names_step_time_and_keeps_checkpoint(tmp_path):
     assert error.value.step == state.step + 1 and error.value.time == pytest.approx(state.time)
     assert "step" in str(error.value) and "t =" in str(error.value)
     assert error.value.checkpoint == str(checkpoint) and checkpoint.exists()
+
+
+def test_a_resumed_run_that_blows_up_before_its_next_checkpoint_names_the_one_it_resumed(tmp_path):
+    stepper, state = small(scheme="explicit")
+    case = {"reynolds": 100.0, "cells": 8}
+    run_resumable(stepper, state, case, 0.2, tmp_path, checkpoint_every=2)
+    stepper2, fresh = small(scheme="explicit")
+    diffuse = stepper2.diffuse
+
+    def diverging(velocities, laplacian, dt, step, time):
+        out = diffuse(velocities, laplacian, dt, step, time)
+        out[0, 0] = np.nan  # the first step after the resume diverges
+        return out
+
+    stepper2.diffuse = diverging
+    with pytest.raises(SimulationBlowUpError) as error:
+        run_resumable(stepper2, fresh, case, 0.6, tmp_path, checkpoint_every=1000)
+    assert error.value.checkpoint == str(tmp_path / "checkpoint.npz")
+    assert error.value.step == state.step + 1
 
 
 @pytest.mark.parametrize("case", [dict(reynolds=0.0, cells=8), dict(reynolds=-5.0, cells=8),

@@ -334,14 +334,16 @@ def load_state(path: str | Path) -> tuple[State, dict[str, object]]:
 
 def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float | None = None,
         checkpoint_path: str | Path | None = None, checkpoint_every: int = 0,
-        meta: dict[str, object] | None = None, callback: Callback | None = None) -> State:
+        meta: dict[str, object] | None = None, callback: Callback | None = None,
+        resumed_from: str | Path | None = None) -> State:
     """Advance ``state`` to ``t_end`` (or until the steady residual drops below ``steady_tolerance``).
 
     Every ``checkpoint_every`` steps (0: never) and at the end the state is written to
     ``checkpoint_path`` with ``meta``. A non-finite field, a speed above the blow-up limit or a
     degenerate SD neighbourhood stops the run with :class:`SimulationBlowUpError` naming the step
     and time (the time at the start of the failing step) and the last checkpoint (which is kept).
-    ``callback(state)`` runs after every step.
+    ``callback(state)`` runs after every step. ``resumed_from``: the checkpoint ``state`` was loaded
+    from, named as the last checkpoint until a newer one is written.
     """
     t_end = check_real("t_end", t_end, low=0.0, low_open=True)
     if steady_tolerance is not None:
@@ -349,7 +351,7 @@ def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float
     if checkpoint_every and checkpoint_path is None:
         raise InvalidArgumentError("checkpoint_every > 0 needs a checkpoint_path")
     settings_meta = {"settings": asdict(stepper.settings), **(meta or {})}
-    last_checkpoint: str | None = None
+    last_checkpoint: str | None = None if resumed_from is None else str(resumed_from)
     while state.time < t_end * (1.0 - 1e-12):
         started = wallclock.perf_counter()
         try:
@@ -389,13 +391,15 @@ def run_resumable(stepper: Stepper, state: State, case: dict[str, object], t_end
     the same ``case`` (a dict of the case parameters) and settings is resumed (a finished run is
     just loaded); without ``directory`` the run is not checkpointed."""
     checkpoint = None if directory is None else Path(directory) / "checkpoint.npz"
+    resumed = False
     if checkpoint is not None and checkpoint.exists():
         saved, meta = load_state(checkpoint)
         saved_settings = meta.get("settings")
         if (meta.get("case") == case and isinstance(saved_settings, dict)
                 and asdict(settings_from_meta(saved_settings)) == asdict(stepper.settings)):
-            state = saved
+            state, resumed = saved, True
             if state.time >= t_end * (1.0 - 1e-12):
                 return state
     return run(stepper, state, t_end, checkpoint_path=checkpoint,
-               checkpoint_every=checkpoint_every if checkpoint else 0, meta={"case": case}, callback=callback)
+               checkpoint_every=checkpoint_every if checkpoint else 0, meta={"case": case}, callback=callback,
+               resumed_from=checkpoint if resumed else None)
