@@ -249,9 +249,10 @@ def particle_separation_lengths(stepper: Stepper, state: State, step_height: flo
     x = mesh.x_faces()
     behind = np.flatnonzero((x > 1e-12) & (x < mesh.upper[0] - 1e-12))
     rows = np.array(state.u_face, dtype=float, copy=True)
-    for column, y in ((0, mesh.lower[1] + 0.5 * mesh.dy), (-1, mesh.upper[1] - 0.5 * mesh.dy)):
-        points = np.c_[x[behind], np.full(behind.size, y)]
-        rows[behind, column] = stepper.sample(points, state.positions, state.velocities, method)[:, 0]
+    heights = (mesh.lower[1] + 0.5 * mesh.dy, mesh.upper[1] - 0.5 * mesh.dy)
+    points = np.concatenate([np.c_[x[behind], np.full(behind.size, y)] for y in heights])
+    sampled = stepper.sample(points, state.positions, state.velocities, method)[:, 0]
+    rows[behind, 0], rows[behind, -1] = sampled[:behind.size], sampled[behind.size:]
     return separation_lengths(mesh, rows, step_height)
 
 
