@@ -1,5 +1,6 @@
 """MPPM solver: stepping, checkpoint/resume equivalence, blow-up and argument errors."""
 
+import shutil
 from dataclasses import asdict
 
 import numpy as np
@@ -72,6 +73,35 @@ def test_a_resumed_run_that_blows_up_before_its_next_checkpoint_names_the_one_it
         run_resumable(stepper2, fresh, case, 0.6, tmp_path, checkpoint_every=1000)
     assert error.value.checkpoint == str(tmp_path / "checkpoint.npz")
     assert error.value.step == state.step + 1
+
+
+def test_a_longer_run_continues_from_the_checkpoint_of_a_shorter_one(tmp_path):
+    case = {"reynolds": 100.0, "cells": 8}
+    stepper, state = small()
+    short = run_resumable(stepper, state, case, 0.2, tmp_path / "short", checkpoint_every=1000)
+    shutil.copytree(tmp_path / "short", tmp_path / "same")
+    extended = run_resumable(*small(), case, 0.4, tmp_path / "same", checkpoint_every=1000)
+    stepper2, fresh = small()
+    continued = run_resumable(stepper2, fresh, case, 0.4, tmp_path / "long", checkpoint_every=1000,
+                              start=tmp_path / "short" / "checkpoint.npz")
+    assert continued.time == pytest.approx(0.4) and continued.step > short.step
+    assert np.array_equal(continued.velocities, extended.velocities)
+    assert np.array_equal(continued.u_face, extended.u_face)
+    assert (tmp_path / "long" / "checkpoint.npz").exists()
+    again = run_resumable(*small(), case, 0.4, tmp_path / "long", start=tmp_path / "missing.npz")
+    assert again.step == continued.step  # its own checkpoint wins over the start
+
+
+def test_a_start_checkpoint_of_another_case_or_beyond_t_end_is_refused(tmp_path):
+    case = {"reynolds": 100.0, "cells": 8}
+    run_resumable(*small(), case, 0.2, tmp_path / "short")
+    start = tmp_path / "short" / "checkpoint.npz"
+    with pytest.raises(InvalidArgumentError, match="same case and settings"):
+        run_resumable(*small(), {"reynolds": 400.0, "cells": 8}, 0.4, tmp_path / "a", start=start)
+    with pytest.raises(InvalidArgumentError, match="same case and settings"):
+        run_resumable(*small("ps"), case, 0.4, tmp_path / "b", start=start)
+    with pytest.raises(InvalidArgumentError, match="beyond t_end"):
+        run_resumable(*small(), case, 0.1, tmp_path / "c", start=start)
 
 
 @pytest.mark.parametrize("case", [dict(reynolds=0.0, cells=8), dict(reynolds=-5.0, cells=8),

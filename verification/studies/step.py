@@ -28,10 +28,12 @@ from verification.studies.step_common import (
     SETUP_FV,
     SETUP_GEOMETRY,
     SETUP_MPPM,
+    START_TIME,
     STEADY_END,
     armaly,
     armaly_at,
     fv_run,
+    mppm_end_time,
     mppm_face_separation,
     mppm_run,
     mppm_separation,
@@ -50,6 +52,9 @@ X1_NOTE = ("x1 from the particle velocities sampled by the quadratic least-squar
            "particles included) at the first row of x-face points (y = dy/2), the row where FV measures it; 'x1/S from "
            "faces': the same rule on MPPM's projected face field, the seed's weighted average, which is biased towards "
            "the faster interior next to a wall (the x1/S history uses it).")
+END_NOTE = (f"continued to t = {STEADY_END:g} where the FV reference on the same mesh is not steady at t = 100 "
+            "(Re 389: the FV table shows x1/S still growing after t = 100; Armaly measured the steady flow), so "
+            "x1/S is the value at that end time and 'x1/S at t = 100' the value at the seed's end time")
 PS_NOTE = (" (PS is not run on n_h = 34: each such run to t = 100 takes about an hour of this shared 2-core machine, "
            "and PS is compared with SD on n_h = 17)")
 
@@ -131,35 +136,39 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
     plan = MPPM_FULL if ctx.full else MPPM_QUICK
     meshes = tuple(plan)
     reynolds = (100, 389) if ctx.full else (100,)
-    t_end = 100.0 if ctx.full else 30.0
+    t_end = START_TIME if ctx.full else 30.0
     root = run_root(ctx)
     rows, checks, parts, cpu = [], [], [], []
     for re in ctx.cases(reynolds, "step MPPM"):
         histories = {}
         values: dict[tuple[str, int], float] = {}
         for n in meshes:
+            end = mppm_end_time(root, n, re, t_end)
             for method in plan[n]:
-                stepper, state, note = mppm_run(root, re, method, n, t_end)
+                seed_end = mppm_run(root, re, method, n, t_end)
+                stepper, state, note = mppm_run(root, re, method, n, end)
                 sep = mppm_separation(stepper, state, n)
                 face = mppm_face_separation(stepper, state, n)
                 history = state.history_array()
                 values[method, n] = sep.x1
-                fv = fv_run(root, n, re).separation.x1
+                fv = fv_run(root, n, re, t_end=end).separation.x1
                 steps_per_s = state.step / state.wall_seconds if state.wall_seconds > 0 else math.nan
                 mean_particles = float(history[:, PARTICLES].mean()) if len(history) else math.nan
-                rows.append({"Re": re, "method": method.upper(), "n_h": n, "x1/S": sep.x1,
+                rows.append({"Re": re, "method": method.upper(), "n_h": n,
+                             f"x1/S at t = {t_end:g}": mppm_separation(*seed_end[:2], n).x1, "x1/S": sep.x1,
                              "Armaly": armaly_at(re), "rel. diff.": _relative(sep.x1, armaly_at(re)),
-                             "FV same mesh, t = 100": fv, "x1/S from faces": face.x1, "x4/S": sep.x4,
+                             "FV same mesh and t": fv, "x1/S from faces": face.x1, "x4/S": sep.x4,
                              "x5/S": sep.x5, "t reached": state.time,
                              "particles (end)": state.positions.shape[0],
                              "count drift, last 1/4": _count_drift(history) if len(history) else math.nan,
                              "M particle-steps/s (whole run)": mean_particles * steps_per_s / 1e6, "note": note})
-                cpu.append({"Re": re, "method": method.upper(), "n_h": n, "t": state.time,
-                            "diffusion CPU s": state.diffusion_seconds, "total run s": state.wall_seconds,
-                            "steps": state.step})
+                for run_state in (seed_end[1], state) if end > t_end else (state,):
+                    cpu.append({"Re": re, "method": method.upper(), "n_h": n, "t": run_state.time,
+                                "diffusion CPU s": run_state.diffusion_seconds,
+                                "total run s": run_state.wall_seconds, "steps": run_state.step})
                 histories[f"{method.upper()} n_h {n}"] = history
-                checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n} reached t_end", state.time / t_end,
-                                    1.0 - 1e-9, 1.0 + 1e-9, "issue 4: no blow-up over the run"))
+                checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n} reached t = {end:g}",
+                                    state.time / end, 1.0 - 1e-9, 1.0 + 1e-9, "issue 4: no blow-up over the run"))
                 checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n}: particle-count drift, last 1/4",
                                     _count_drift(history), 0.0, 0.05,
                                     "inflow injection and outlet removal must keep the count bounded: once the cloud "
@@ -185,14 +194,16 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
     cpu_frame = pd.DataFrame(cpu)
     seed, _ = read_reference("cpu_time_diffusion.csv")
     if ctx.full:
-        worst = cpu_frame[(cpu_frame.Re == 389) & (cpu_frame.method == "SD") & (cpu_frame.n_h == meshes[-1])]
+        worst = cpu_frame[(cpu_frame.Re == 389) & (cpu_frame.method == "SD") & (cpu_frame.n_h == meshes[-1])
+                          & (cpu_frame.t == START_TIME)]
         checks.append(Check("step_mppm", f"SD Re 389 n_h {meshes[-1]} to t = 100: total run minutes",
                             float(worst["total run s"].iloc[0]) / 60.0, 0.0, 45.0,
                             "issue 4 target: under 45 minutes on this 2-core machine", target=True))
     machine = f"{platform.machine()}, {os.cpu_count()} cores, shared with other jobs while the runs were made"
     runs = "; ".join(f"n_h = {n}: {', '.join(m.upper() for m in plan[n])}" for n in meshes)
-    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; end time t = {t_end:g}; runs {runs}"
-                f"{PS_NOTE if ctx.full else ''}. {X1_NOTE} FV column: the FV reference on the same mesh.\n\n"
+    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; end time t = {t_end:g} (the seed's), "
+                f"{END_NOTE if ctx.full else ''}; runs {runs}{PS_NOTE if ctx.full else ''}. {X1_NOTE} FV column: the "
+                f"FV reference on the same mesh at the same end time.\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\n"
                 f"CPU time (this machine: {machine}; resumed runs add up their parts):\n\n"
                 f"{markdown_table(cpu_frame, '{:.4g}')}\n\nThe seed's table (its machine, t = 100):\n\n"
@@ -218,8 +229,10 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
                "FV rel. diff.": _relative(result.separation.x1, armaly_at(re)), "FV x4/S": result.separation.x4,
                "FV x5/S": result.separation.x5}
         if ctx.full and re in MPPM_SWEEP:
-            stepper, state, note = mppm_run(root, re, "sd", n, 100.0)
+            end = mppm_end_time(root, n, re, START_TIME)
+            stepper, state, note = mppm_run(root, re, "sd", n, end)
             row["MPPM SD x1/S"] = mppm_separation(stepper, state, n).x1
+            row["MPPM t"] = state.time
             row["note"] = note
         rows.append(row)
     frame = pd.DataFrame(rows)
@@ -239,8 +252,8 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
     ax.set_ylabel("x1 / S")
     ax.legend()
     path = save_figure(fig, ctx.figure_dir / "step_sweep.png")
-    markdown = (f"FV to the steady state or t = {STEADY_END:g} (and in --full MPPM SD at t = 100, its end time) "
-                f"on n_h = {n}; {SETUP_GEOMETRY}.\n\n"
+    markdown = (f"FV to the steady state or t = {STEADY_END:g} (and in --full MPPM SD to t = 100, the seed's end "
+                f"time, {END_NOTE}) on n_h = {n}; {SETUP_GEOMETRY}.\n\n"
                 f"{markdown_table(frame, '{:.4g}')}\n\n![sweep]({ctx.figure_link(path)})\n")
     return StudyResult(name="step_sweep", report="step", title="Backward-facing step: reattachment over Re",
                        markdown=markdown, checks=checks, tables={"sweep": frame},

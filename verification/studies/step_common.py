@@ -97,12 +97,29 @@ def run_tag(re: float, method: str, n: int, t_end: float, downstream: float = DO
 @functools.cache
 def mppm_run(root: str, re: float, method: str, n: int, t_end: float,
              downstream: float = DOWNSTREAM) -> tuple[Stepper, State, str]:
-    """Run (or resume, or load) one MPPM step; returns the stepper, the state and a failure note."""
+    """Run (or resume, or load) one MPPM step; returns the stepper, the state and a failure note.
+    A run beyond ``t = 100`` continues the finished ``t = 100`` run (as :func:`fv_run` does)."""
     case = StepCase(float(re), inlet_cells=n, upstream=UPSTREAM, downstream=downstream)
     settings = Settings(diffusion=method)
     directory = Path(root) / run_tag(re, method, n, t_end, downstream)
-    return run_or_last_checkpoint(lambda: run_case(case, settings, t_end, directory, checkpoint_every=500),
+    start = None
+    if t_end > START_TIME:
+        stepper, state, note = mppm_run(root, re, method, n, START_TIME, downstream)
+        if note:
+            return stepper, state, note
+        start = Path(root) / run_tag(re, method, n, START_TIME, downstream) / "checkpoint.npz"
+    return run_or_last_checkpoint(lambda: run_case(case, settings, t_end, directory, checkpoint_every=500,
+                                                   start=start),
                                   lambda: setup(case, settings))
+
+
+def mppm_end_time(root: str, n: int, re: float, t_end: float) -> float:
+    """End time of an MPPM run compared with Armaly: ``t_end`` (the seed's t = 100), or
+    :data:`STEADY_END` when the FV reference on the same mesh is not steady at ``t_end`` (the
+    experiment is the steady flow); quick runs (``t_end < 100``) are not extended."""
+    if t_end < START_TIME or fv_run(root, n, re).steady:
+        return t_end
+    return STEADY_END
 
 
 def mppm_separation(stepper: Stepper, state: State, n: int, downstream: float = DOWNSTREAM):

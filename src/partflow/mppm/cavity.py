@@ -70,10 +70,11 @@ def setup(case: CavityCase, settings: Settings) -> tuple[Stepper, State]:
 
 
 def run_case(case: CavityCase, settings: Settings, t_end: float, directory: str | Path | None = None, *,
-             checkpoint_every: int = 1000, callback: Callback | None = None) -> tuple[Stepper, State]:
+             checkpoint_every: int = 1000, callback: Callback | None = None,
+             start: str | Path | None = None) -> tuple[Stepper, State]:
     """Run ``case`` to ``t_end``; with ``directory``, checkpoint to ``directory/checkpoint.npz`` and
     resume from it when it holds the same case and settings (:func:`run_resumable`)."""
     stepper, state = setup(case, settings)
     state = run_resumable(stepper, state, asdict(case), t_end, directory, checkpoint_every=checkpoint_every,
-                          callback=callback)
+                          callback=callback, start=start)
     return stepper, state

@@ -384,22 +384,44 @@ def settings_from_meta(saved: dict) -> Settings:
     return Settings(**{**LEGACY_SETTINGS, **saved})
 
 
+def _saved_run(checkpoint: Path, case: dict[str, object], settings: Settings) -> State | None:
+    """The state in ``checkpoint`` when it holds a run of ``case`` with ``settings``, else None."""
+    if not checkpoint.exists():
+        return None
+    saved, meta = load_state(checkpoint)
+    saved_settings = meta.get("settings")
+    if meta.get("case") == case and isinstance(saved_settings, dict) \
+            and asdict(settings_from_meta(saved_settings)) == asdict(settings):
+        return saved
+    return None
+
+
 def run_resumable(stepper: Stepper, state: State, case: dict[str, object], t_end: float,
                   directory: str | Path | None = None, *, checkpoint_every: int = 1000,
-                  callback: Callback | None = None) -> State:
+                  callback: Callback | None = None, start: str | Path | None = None) -> State:
     """:func:`run` with checkpoints in ``directory/checkpoint.npz``: a checkpoint there that holds
     the same ``case`` (a dict of the case parameters) and settings is resumed (a finished run is
-    just loaded); without ``directory`` the run is not checkpointed."""
+    just loaded); without ``directory`` the run is not checkpointed.
+
+    ``start``: the checkpoint of an earlier, shorter run of the same case and settings, which a run
+    without a checkpoint of its own continues from instead of ``state`` (a run to t = 300 grows out
+    of the finished run to t = 100; its wall and diffusion times add up both parts).
+    """
     checkpoint = None if directory is None else Path(directory) / "checkpoint.npz"
-    resumed = False
-    if checkpoint is not None and checkpoint.exists():
-        saved, meta = load_state(checkpoint)
-        saved_settings = meta.get("settings")
-        if (meta.get("case") == case and isinstance(saved_settings, dict)
-                and asdict(settings_from_meta(saved_settings)) == asdict(stepper.settings)):
-            state, resumed = saved, True
-            if state.time >= t_end * (1.0 - 1e-12):
-                return state
+    resumed_from: Path | None = None
+    own = None if checkpoint is None else _saved_run(checkpoint, case, stepper.settings)
+    if own is not None:
+        state, resumed_from = own, checkpoint
+    elif start is not None:
+        begun = _saved_run(Path(start), case, stepper.settings)
+        if begun is None:
+            raise InvalidArgumentError(f"start = {str(start)!r} must be a checkpoint of the same case and settings "
+                                       f"(case {case}, settings {asdict(stepper.settings)})")
+        if begun.time > t_end * (1.0 + 1e-12):
+            raise InvalidArgumentError(f"start = {str(start)!r} is at t = {begun.time:.6g}, beyond t_end = {t_end:g}")
+        state, resumed_from = begun, Path(start)
+    if resumed_from is not None and state.time >= t_end * (1.0 - 1e-12):
+        return state
     return run(stepper, state, t_end, checkpoint_path=checkpoint,
                checkpoint_every=checkpoint_every if checkpoint else 0, meta={"case": case}, callback=callback,
-               resumed_from=checkpoint if resumed else None)
+               resumed_from=resumed_from)
