@@ -73,11 +73,7 @@ def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.nd
     ``closed_u`` (``(nx+1, ny)``) and ``closed_v`` (``(nx, ny+1)``) hold the wall velocity normal to
     each closed face (their entries on open faces are ignored).
     """
-    open_x, open_y = mesh.open_x_faces(), mesh.open_y_faces()
-    xf, yf, xc, yc = mesh.x_faces(), mesh.y_faces(), mesh.x_centres(), mesh.y_centres()
-    gx, gy = np.meshgrid(xf, yc, indexing="ij")
-    hx, hy = np.meshgrid(xc, yf, indexing="ij")
-    points = np.concatenate([np.c_[gx[open_x], gy[open_x]], np.c_[hx[open_y], hy[open_y]]])
+    points, open_x, open_y = mesh.open_face_points
     values = interpolate_to_points(points, positions, velocities, re, mesh.lower, mesh.upper, method)
     count_x = int(open_x.sum())
     u_face = np.array(closed_u, dtype=float, copy=True)

@@ -8,6 +8,7 @@ outer box, carries the wall's velocity and no pressure correction.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -77,6 +78,18 @@ class PressureMesh:
 
     def y_centres(self) -> np.ndarray:
         return self.lower[1] + (np.arange(self.ny) + 0.5) * self.dy
+
+    @functools.cached_property
+    def open_face_points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(points, open_x, open_y)``: the centres of the open x-faces (in ``open_x`` order) then of
+        the open y-faces, and the two masks; computed once per mesh (read-only arrays)."""
+        open_x, open_y = self.open_x_faces(), self.open_y_faces()
+        gx, gy = np.meshgrid(self.x_faces(), self.y_centres(), indexing="ij")
+        hx, hy = np.meshgrid(self.x_centres(), self.y_faces(), indexing="ij")
+        points = np.concatenate([np.c_[gx[open_x], gy[open_x]], np.c_[hx[open_y], hy[open_y]]])
+        for array in (points, open_x, open_y):
+            array.flags.writeable = False
+        return points, open_x, open_y
 
     def open_x_faces(self) -> np.ndarray:
         """``(nx + 1, ny)`` bool: x-faces with fluid on both sides (outer box faces are closed)."""

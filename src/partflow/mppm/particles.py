@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from partflow.mppm.impl.kernels import bin_particles, later_of_close_pairs
+from partflow.mppm.impl.kernels import bin_particles, later_of_close_pairs, thin_crowded_cells
 from partflow.mppm.interpolation import cell_grid
 from partflow.validation import check_integer, check_real
 
@@ -74,22 +74,11 @@ def manage_particles(positions: np.ndarray, velocities: np.ndarray, lower: tuple
     close = np.empty(positions.shape[0], dtype=np.bool_)
     later_of_close_pairs(positions, d_min, low, cell_size, ncx_list, ncy_list, order, start, close)
     keep = ~close
-    close_pairs = int((~keep).sum())
+    close_pairs = int(close.sum())
     ncx = max(1, round((upper[0] - lower[0]) / spacing))
     ncy = max(1, round((upper[1] - lower[1]) / spacing))
-    ci = np.clip(((positions[:, 0] - lower[0]) / (upper[0] - lower[0]) * ncx).astype(np.int64), 0, ncx - 1)
-    cj = np.clip(((positions[:, 1] - lower[1]) / (upper[1] - lower[1]) * ncy).astype(np.int64), 0, ncy - 1)
-    cell = ci * ncy + cj
-    kept = np.flatnonzero(keep)
-    order = kept[np.argsort(cell[kept], kind="stable")]
-    sorted_cells = cell[order]
-    first = np.searchsorted(sorted_cells, sorted_cells, side="left")
-    rank = np.arange(order.size) - first
-    crowded = rank >= max_per_cell
-    keep[order[crowded]] = False
-    occupied = np.zeros(ncx * ncy, dtype=bool)
-    occupied[cell[keep]] = True
-    empty = np.flatnonzero(~occupied)
+    crowded, empty = thin_crowded_cells(positions, keep, np.asarray(lower, dtype=float),
+                                        np.asarray(upper, dtype=float), ncx, ncy, max_per_cell)
     centres = np.c_[lower[0] + (empty // ncy + 0.5) * (upper[0] - lower[0]) / ncx,
                     lower[1] + (empty % ncy + 0.5) * (upper[1] - lower[1]) / ncy]
     if fillable is not None and empty.size:
@@ -98,7 +87,8 @@ def manage_particles(positions: np.ndarray, velocities: np.ndarray, lower: tuple
     new_positions = positions[keep]
     new_velocities = velocities[keep]
     if empty.size:
+        added = sample(centres, new_positions, new_velocities)
         new_positions = np.concatenate([new_positions, centres])
-        new_velocities = np.concatenate([new_velocities, sample(centres, positions[keep], velocities[keep])])
-    return new_positions, new_velocities, ManagementCounts(close_pairs=close_pairs, crowded=int(crowded.sum()),
+        new_velocities = np.concatenate([new_velocities, added])
+    return new_positions, new_velocities, ManagementCounts(close_pairs=close_pairs, crowded=crowded,
                                                            added=int(empty.size))

@@ -103,7 +103,7 @@ class PressureSolver:
         check_finite_array("pressure", pressure, shape=(mesh.nx, mesh.ny))
         check_real("dt", dt, low=0.0, low_open=True)
         check_real("rho", rho, low=0.0, low_open=True)
-        open_x, open_y = mesh.open_x_faces(), mesh.open_y_faces()
+        _, open_x, open_y = mesh.open_face_points
         grad_x = np.zeros_like(u_face)
         grad_x[1:-1] = (pressure[1:] - pressure[:-1]) / mesh.dx
         grad_y = np.zeros_like(v_face)

@@ -59,13 +59,13 @@ def _row_dots(indptr, indices, data, i, x):
     return (a0 + a1) + (a2 + a3), (b0 + b1) + (b2 + b3)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _apply(indptr, indices, data, nf, a, x, out):
     """``out[k] = (I - a L_ff) x[k]`` for both components of ``x`` (``(2, n)``, wall entries zero).
 
-    Serial: a mat-vec streams the whole matrix from memory, so reading it once for both components
-    pays more than a second thread, whose parallel region a shared machine may not schedule."""
-    for i in range(nf):
+    Rows in parallel, the row read once for both components; each row's sum has a fixed order, so
+    the result does not depend on the thread count."""
+    for i in nb.prange(nf):
         s0, s1 = _row_dots(indptr, indices, data, i, x)
         out[0, i] = x[0, i] - a * s0
         out[1, i] = x[1, i] - a * s1

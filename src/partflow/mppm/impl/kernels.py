@@ -226,6 +226,36 @@ def later_of_close_pairs(positions, min_distance, lower, cell_size, ncx, ncy, or
         out[j] = found
 
 
+@nb.njit(cache=True)
+def thin_crowded_cells(positions, keep, lower, upper, ncx, ncy, max_per_cell):
+    """Rules 2 and 3 of :func:`partflow.mppm.particles.manage_particles` on the ``ncx x ncy``
+    lattice of the box: of the particles still kept (``keep``, updated in place) each cell keeps
+    its first ``max_per_cell`` in index order; returns the number removed and the empty cells
+    (ascending cell index ``cx ncy + cy``)."""
+    lx = upper[0] - lower[0]
+    ly = upper[1] - lower[1]
+    counts = np.zeros(ncx * ncy, dtype=np.int64)
+    crowded = 0
+    for p in range(positions.shape[0]):
+        if not keep[p]:
+            continue
+        cx = min(max(int((positions[p, 0] - lower[0]) / lx * ncx), 0), ncx - 1)
+        cy = min(max(int((positions[p, 1] - lower[1]) / ly * ncy), 0), ncy - 1)
+        c = cx * ncy + cy
+        if counts[c] >= max_per_cell:
+            keep[p] = False
+            crowded += 1
+        else:
+            counts[c] += 1
+    empty = np.empty(ncx * ncy, dtype=np.int64)
+    holes = 0
+    for c in range(ncx * ncy):
+        if counts[c] == 0:
+            empty[holes] = c
+            holes += 1
+    return crowded, empty[:holes]
+
+
 @nb.njit(cache=True, parallel=True)
 def bilinear_gradient(points, padded, lower, dx, dy, out):
     """Gradient of the bilinear shape function (seed slide "Pressure gradient") at ``points``.
