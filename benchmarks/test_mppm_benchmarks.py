@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from partflow.mppm.cavity import CavityCase, setup
+from partflow.mppm.controller import run
 from partflow.mppm.interpolation import face_velocities
-from partflow.mppm.solver import Settings, run
+from partflow.mppm.solver import Settings
 
 MESH = 128
 

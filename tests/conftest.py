@@ -19,7 +19,7 @@ def _assert_resume_matches_uninterrupted(make, t_end, checkpoint, kill_at=13, ev
     fields must be bit-identical."""
     import numpy as np
 
-    from partflow.mppm.solver import load_state, run
+    from partflow.mppm.controller import load_state, run
 
     stepper, state = make()
     reference = run(stepper, state, t_end)

@@ -24,7 +24,8 @@ from tqdm import tqdm
 from partflow.errors import PartflowError, SimulationBlowUpError
 from partflow.io import save_checkpoint, write_mesh_vtk, write_particles_vtk
 from partflow.mppm import cavity, step
-from partflow.mppm.solver import HISTORY_COLUMNS, Settings, State, Stepper, load_state, run, settings_from_meta
+from partflow.mppm.controller import load_state, run, settings_from_meta
+from partflow.mppm.solver import HISTORY_COLUMNS, Settings, State, Stepper
 from partflow.validation import check_integer, check_real
 
 CHECKPOINT_NAME = "checkpoint.npz"

@@ -5,8 +5,9 @@ import pytest
 
 from partflow.fv.cavity import solve_cavity_fv
 from partflow.mppm.cavity import CavityCase, setup
+from partflow.mppm.controller import run
 from partflow.mppm.diagnostics import face_velocity_at
-from partflow.mppm.solver import Settings, run
+from partflow.mppm.solver import Settings
 from verification.framework import read_reference
 
 pytestmark = pytest.mark.reproduction

@@ -8,7 +8,8 @@ import pytest
 
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.mppm.cavity import CavityCase, setup
-from partflow.mppm.solver import Settings, run, run_resumable, settings_from_meta
+from partflow.mppm.controller import run, run_resumable, settings_from_meta
+from partflow.mppm.solver import Settings
 
 
 def small(diffusion="sd", reynolds=100.0, **settings):

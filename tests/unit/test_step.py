@@ -7,8 +7,9 @@ import pytest
 
 from partflow.errors import InvalidArgumentError
 from partflow.fv.step import solve_step_fv
+from partflow.mppm.controller import run
 from partflow.mppm.mesh import PressureMesh
-from partflow.mppm.solver import Settings, run
+from partflow.mppm.solver import Settings
 from partflow.mppm.step import (
     StepCase,
     StepGeometry,

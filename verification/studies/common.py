@@ -16,7 +16,8 @@ from partflow.convergence import observed_order, pairwise_orders  # noqa: E402
 from partflow.errors import SimulationBlowUpError  # noqa: E402
 from partflow.fv.mac import MACResult  # noqa: E402
 from partflow.io import load_checkpoint, save_checkpoint  # noqa: E402
-from partflow.mppm.solver import State, Stepper, load_state  # noqa: E402
+from partflow.mppm.controller import load_state  # noqa: E402
+from partflow.mppm.solver import State, Stepper  # noqa: E402
 
 
 def relative_l2(approx: np.ndarray, exact: np.ndarray) -> float:

@@ -9,9 +9,10 @@ cavity case) and :mod:`diagnostics`.
 """
 
 from partflow.mppm.cavity import CavityCase, run_case, setup
+from partflow.mppm.controller import load_state, run, save_state
 from partflow.mppm.mesh import PressureMesh
 from partflow.mppm.pressure import PressureSolver
-from partflow.mppm.solver import Problem, Settings, State, Stepper, load_state, run, save_state
+from partflow.mppm.solver import Problem, Settings, State, Stepper
 
 __all__ = ["CavityCase", "PressureMesh", "PressureSolver", "Problem", "Settings", "State", "Stepper", "load_state",
            "run", "run_case", "save_state", "setup"]

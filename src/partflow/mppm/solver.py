@@ -30,14 +30,12 @@ from __future__ import annotations
 import math
 import time as wallclock
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 
-from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError, SimulationBlowUpError
-from partflow.io import load_checkpoint, save_checkpoint
+from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.mppm.diagnostics import recirculation_flow_rate
 from partflow.mppm.impl.diffusion import explicit_diffusion, implicit_diffusion
 from partflow.mppm.interpolation import INTERPOLATIONS, face_velocities, interpolate_to_points, pressure_gradient_at
@@ -296,132 +294,3 @@ class Stepper:
 
 
 Callback = Callable[[State], None]
-
-
-def check_blowup(state: State, problem: Problem, settings: Settings, checkpoint: str | None) -> None:
-    """Raise :class:`SimulationBlowUpError` on a non-finite field or a speed above the blow-up limit."""
-    finite = bool(np.all(np.isfinite(state.velocities)) and np.all(np.isfinite(state.pressure)))
-    speed = float(np.abs(state.velocities).max()) if finite else math.inf
-    if not finite or speed > settings.blowup_speed * problem.velocity_scale:
-        what = "a non-finite velocity or pressure" if not finite else (
-            f"max particle speed {speed:.3g} > {settings.blowup_speed:g} x velocity scale")
-        raise SimulationBlowUpError(
-            f"run blew up at step {state.step}, t = {state.time:.6g}: {what}; "
-            f"last checkpoint: {checkpoint or 'none written'}", step=state.step, time=state.time, checkpoint=checkpoint)
-
-
-STATE_ARRAYS = ("positions", "velocities", "u_face", "v_face", "pressure", "reference_u", "reference_v")
-STATE_SCALARS = ("time", "step", "reference_time", "residual", "diffusion_seconds", "wall_seconds", "removed",
-                 "added", "left")
-
-
-def save_state(path: str | Path, state: State, meta: dict[str, object]) -> Path:
-    """Checkpoint ``state`` with the case/settings ``meta`` (see :func:`partflow.io.save_checkpoint`)."""
-    arrays = {name: getattr(state, name) for name in STATE_ARRAYS if getattr(state, name) is not None}
-    arrays["history"] = state.history_array()
-    scalars = {name: getattr(state, name) for name in STATE_SCALARS}
-    return save_checkpoint(path, arrays, {"state": scalars, **meta})
-
-
-def load_state(path: str | Path) -> tuple[State, dict[str, object]]:
-    """Inverse of :func:`save_state`: ``(state, meta)``."""
-    arrays, meta = load_checkpoint(path)
-    scalars = meta.pop("state")
-    state = State(**{name: arrays.get(name) for name in STATE_ARRAYS}, **scalars)  # type: ignore[arg-type]
-    state.history = [tuple(row) for row in arrays["history"].tolist()]
-    return state, meta
-
-
-def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float | None = None,
-        checkpoint_path: str | Path | None = None, checkpoint_every: int = 0,
-        meta: dict[str, object] | None = None, callback: Callback | None = None,
-        resumed_from: str | Path | None = None) -> State:
-    """Advance ``state`` to ``t_end`` (or until the steady residual drops below ``steady_tolerance``).
-
-    Every ``checkpoint_every`` steps (0: never) and at the end the state is written to
-    ``checkpoint_path`` with ``meta``. A non-finite field, a speed above the blow-up limit or a
-    degenerate SD neighbourhood stops the run with :class:`SimulationBlowUpError` naming the step
-    and time (the time at the start of the failing step) and the last checkpoint (which is kept).
-    ``callback(state)`` runs after every step. ``resumed_from``: the checkpoint ``state`` was loaded
-    from, named as the last checkpoint until a newer one is written.
-    """
-    t_end = check_real("t_end", t_end, low=0.0, low_open=True)
-    if steady_tolerance is not None:
-        check_real("steady_tolerance", steady_tolerance, low=0.0, low_open=True)
-    if checkpoint_every and checkpoint_path is None:
-        raise InvalidArgumentError("checkpoint_every > 0 needs a checkpoint_path")
-    settings_meta = {"settings": asdict(stepper.settings), **(meta or {})}
-    last_checkpoint: str | None = None if resumed_from is None else str(resumed_from)
-    while state.time < t_end * (1.0 - 1e-12):
-        started = wallclock.perf_counter()
-        try:
-            stepper.advance(state, t_end)
-        except (DegenerateNeighbourhoodError, SimulationBlowUpError) as error:
-            raise SimulationBlowUpError(
-                f"run blew up at step {state.step + 1}, t = {state.time:.6g}: {error}; last checkpoint: "
-                f"{last_checkpoint or 'none written'}", step=state.step + 1, time=state.time,
-                checkpoint=last_checkpoint) from error
-        state.wall_seconds += wallclock.perf_counter() - started
-        check_blowup(state, stepper.problem, stepper.settings, last_checkpoint)
-        if callback is not None:
-            callback(state)
-        if checkpoint_every and state.step % checkpoint_every == 0:
-            last_checkpoint = str(save_state(checkpoint_path, state, settings_meta))  # type: ignore[arg-type]
-        if steady_tolerance is not None and state.residual < steady_tolerance:
-            break
-    if checkpoint_path is not None:
-        save_state(checkpoint_path, state, settings_meta)
-    return state
-
-
-LEGACY_SETTINGS = {"face_interpolation": "weighted", "refill_interpolation": "weighted"}
-
-
-def settings_from_meta(saved: dict) -> Settings:
-    """The :class:`Settings` stored in a checkpoint's metadata. A checkpoint written before an option
-    existed ran with that option's earlier behaviour (:data:`LEGACY_SETTINGS`: the weighted average
-    for faces and for refilled particles), so resuming it keeps that behaviour."""
-    return Settings(**{**LEGACY_SETTINGS, **saved})
-
-
-def _saved_run(checkpoint: Path, case: dict[str, object], settings: Settings) -> State | None:
-    """The state in ``checkpoint`` when it holds a run of ``case`` with ``settings``, else None."""
-    if not checkpoint.exists():
-        return None
-    saved, meta = load_state(checkpoint)
-    saved_settings = meta.get("settings")
-    if meta.get("case") == case and isinstance(saved_settings, dict) \
-            and asdict(settings_from_meta(saved_settings)) == asdict(settings):
-        return saved
-    return None
-
-
-def run_resumable(stepper: Stepper, state: State, case: dict[str, object], t_end: float,
-                  directory: str | Path | None = None, *, checkpoint_every: int = 1000,
-                  callback: Callback | None = None, start: str | Path | None = None) -> State:
-    """:func:`run` with checkpoints in ``directory/checkpoint.npz``: a checkpoint there that holds
-    the same ``case`` (a dict of the case parameters) and settings is resumed (a finished run is
-    just loaded); without ``directory`` the run is not checkpointed.
-
-    ``start``: the checkpoint of an earlier, shorter run of the same case and settings, which a run
-    without a checkpoint of its own continues from instead of ``state`` (a run to t = 300 grows out
-    of the finished run to t = 100; its wall and diffusion times add up both parts).
-    """
-    checkpoint = None if directory is None else Path(directory) / "checkpoint.npz"
-    resumed_from: Path | None = None
-    own = None if checkpoint is None else _saved_run(checkpoint, case, stepper.settings)
-    if own is not None:
-        state, resumed_from = own, checkpoint
-    elif start is not None:
-        begun = _saved_run(Path(start), case, stepper.settings)
-        if begun is None:
-            raise InvalidArgumentError(f"start = {str(start)!r} must be a checkpoint of the same case and settings "
-                                       f"(case {case}, settings {asdict(stepper.settings)})")
-        if begun.time > t_end * (1.0 + 1e-12):
-            raise InvalidArgumentError(f"start = {str(start)!r} is at t = {begun.time:.6g}, beyond t_end = {t_end:g}")
-        state, resumed_from = begun, Path(start)
-    if resumed_from is not None and state.time >= t_end * (1.0 - 1e-12):
-        return state
-    return run(stepper, state, t_end, checkpoint_path=checkpoint,
-               checkpoint_every=checkpoint_every if checkpoint else 0, meta={"case": case}, callback=callback,
-               resumed_from=resumed_from)

@@ -41,9 +41,10 @@ from pathlib import Path
 import numpy as np
 
 from partflow.errors import InvalidArgumentError
+from partflow.mppm.controller import run_resumable
 from partflow.mppm.mesh import PressureMesh
 from partflow.mppm.particles import seed_lattice
-from partflow.mppm.solver import Callback, Problem, Settings, State, Stepper, run_resumable
+from partflow.mppm.solver import Callback, Problem, Settings, State, Stepper
 from partflow.mppm.walls import WallParticles
 from partflow.validation import check_integer, check_real
 
