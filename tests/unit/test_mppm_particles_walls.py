@@ -47,15 +47,18 @@ def test_management_removes_close_pairs_and_crowds_and_fills_holes():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_crowded_cells_and_holes_match_a_sort_based_reference(seed):
     """The numba pass of rules 2 and 3 against the plain definition: per lattice cell the first
-    max_per_cell kept particles in index order stay, and the cells left empty are the holes."""
+    max_per_cell kept particles in index order stay, and the cells left empty are the holes (a box
+    with a negative lower corner, as the step's, and a few particles just outside it, which count in
+    the nearest cell)."""
     rng = np.random.default_rng(seed)
-    positions = rng.random((400, 2)) * [2.0, 1.0]
+    positions = rng.random((400, 2)) * [2.0, 1.0] - [1.0, 0.0]
+    positions[::50] += rng.normal(0.0, 0.05, positions[::50].shape)
     positions[1::7] = positions[::7][: positions[1::7].shape[0]]  # exact duplicates: close pairs
-    out, _, counts = manage_particles(positions, np.zeros_like(positions), (0.0, 0.0), (2.0, 1.0), 0.1, 0.01, 2,
+    out, _, counts = manage_particles(positions, np.zeros_like(positions), (-1.0, 0.0), (1.0, 1.0), 0.1, 0.01, 2,
                                       lambda points, pos, vel: np.zeros_like(points))
     ncx, ncy = 20, 10
-    cell = (np.minimum((positions[:, 0] / 2.0 * ncx).astype(int), ncx - 1) * ncy
-            + np.minimum((positions[:, 1] * ncy).astype(int), ncy - 1))
+    cell = (np.clip(np.trunc((positions[:, 0] + 1.0) / 2.0 * ncx).astype(int), 0, ncx - 1) * ncy
+            + np.clip(np.trunc(positions[:, 1] * ncy).astype(int), 0, ncy - 1))
     kept = []
     for c in range(ncx * ncy):
         members = [p for p in np.flatnonzero(cell == c) if not any(
@@ -65,7 +68,7 @@ def test_crowded_cells_and_holes_match_a_sort_based_reference(seed):
     assert counts.close_pairs > 0 and counts.crowded > 0 and counts.added == len(holes) > 0
     assert out.shape[0] == len(kept) + len(holes)
     assert np.array_equal(out[: len(kept)], positions[np.sort(kept)])
-    centres = np.c_[(np.array(holes) // ncy + 0.5) * 0.1, (np.array(holes) % ncy + 0.5) * 0.1]
+    centres = np.c_[(np.array(holes) // ncy + 0.5) * 0.1 - 1.0, (np.array(holes) % ncy + 0.5) * 0.1]
     assert np.allclose(out[len(kept):], centres)
 
 

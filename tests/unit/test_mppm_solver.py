@@ -89,8 +89,29 @@ def test_a_longer_run_continues_from_the_checkpoint_of_a_shorter_one(tmp_path):
     assert np.array_equal(continued.velocities, extended.velocities)
     assert np.array_equal(continued.u_face, extended.u_face)
     assert (tmp_path / "long" / "checkpoint.npz").exists()
+    assert continued.wall_seconds > short.wall_seconds and continued.diffusion_seconds > short.diffusion_seconds
     again = run_resumable(*small(), case, 0.4, tmp_path / "long", start=tmp_path / "missing.npz")
     assert again.step == continued.step  # its own checkpoint wins over the start
+    copied = run_resumable(*small(), case, 0.2, tmp_path / "copy", start=tmp_path / "short" / "checkpoint.npz")
+    assert copied.step == short.step and (tmp_path / "copy" / "checkpoint.npz").exists()
+
+
+def test_a_continued_run_that_blows_up_names_the_start_checkpoint(tmp_path):
+    case = {"reynolds": 100.0, "cells": 8}
+    run_resumable(*small(scheme="explicit"), case, 0.2, tmp_path / "short")
+    stepper, fresh = small(scheme="explicit")
+    diffuse = stepper.diffuse
+
+    def diverging(velocities, laplacian, dt, step, time):
+        out = diffuse(velocities, laplacian, dt, step, time)
+        out[0, 0] = np.nan
+        return out
+
+    stepper.diffuse = diverging
+    start = tmp_path / "short" / "checkpoint.npz"
+    with pytest.raises(SimulationBlowUpError) as error:
+        run_resumable(stepper, fresh, case, 0.4, tmp_path / "long", checkpoint_every=1000, start=start)
+    assert error.value.checkpoint == str(start)
 
 
 def test_a_start_checkpoint_of_another_case_or_beyond_t_end_is_refused(tmp_path):
@@ -103,6 +124,8 @@ def test_a_start_checkpoint_of_another_case_or_beyond_t_end_is_refused(tmp_path)
         run_resumable(*small("ps"), case, 0.4, tmp_path / "b", start=start)
     with pytest.raises(InvalidArgumentError, match="beyond t_end"):
         run_resumable(*small(), case, 0.1, tmp_path / "c", start=start)
+    with pytest.raises(InvalidArgumentError, match="not a file"):
+        run_resumable(*small(), case, 0.4, tmp_path / "d", start=tmp_path / "missing.npz")
 
 
 @pytest.mark.parametrize("case", [dict(reynolds=0.0, cells=8), dict(reynolds=-5.0, cells=8),

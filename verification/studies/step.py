@@ -51,10 +51,12 @@ MPPM_FULL = {17: ("sd", "ps"), 34: ("sd",)}
 X1_NOTE = ("x1 from the particle velocities sampled by the quadratic least-squares interpolation (radius re, wall "
            "particles included) at the first row of x-face points (y = dy/2), the row where FV measures it; 'x1/S from "
            "faces': the same rule on MPPM's projected face field, the seed's weighted average, which is biased towards "
-           "the faster interior next to a wall (the x1/S history uses it).")
-END_NOTE = (f"continued to t = {STEADY_END:g} where the FV reference on the same mesh is not steady at t = 100 "
-            "(Re 389: the FV table shows x1/S still growing after t = 100; Armaly measured the steady flow), so "
-            "x1/S is the value at that end time and 'x1/S at t = 100' the value at the seed's end time")
+           "the faster interior next to a wall (the x1/S history uses it); 'faces, mean/std last 1/4': that history's "
+           "mean and standard deviation over the last quarter of the run (where no reattachment is found, left out): "
+           "in a run that has reached its steady state, the size of the unsteadiness that the moving cloud leaves; "
+           "otherwise it includes the remaining drift.")
+END_NOTE = (f"runs are continued to t = {STEADY_END:g} where the FV reference on the same mesh is not steady at "
+            "t = 100 (Armaly measured the steady flow; the FV table shows x1/S still growing after t = 100 at Re 389)")
 PS_NOTE = (" (PS is not run on n_h = 34: each such run to t = 100 takes about an hour of this shared 2-core machine, "
            "and PS is compared with SD on n_h = 17)")
 
@@ -113,7 +115,7 @@ def study_fv(ctx: StudyContext) -> StudyResult:
                             f"step_fv_streamlines_re{reynolds[-1]}_n{meshes[-1]}")
     markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. FV: {SETUP_FV}; a run that is not steady at t = 100 (the "
                 f"seed's end time) is continued to t = {STEADY_END:g}: the column x1/S is the steady value (or the "
-                f"value at t = {STEADY_END:g}), 'x1/S at t = 100' the value the MPPM runs are compared with.\n\n"
+                f"value at t = {STEADY_END:g}), 'x1/S at t = 100' the value at the seed's end time.\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\n"
                 f"Outlet-length test (Re {outlet_re}, n_h {outlet_n}): x1/S = {short.separation.x1:.4f} with L_d = "
                 f"{DOWNSTREAM:g} h and {long.separation.x1:.4f} with L_d = {1.5 * DOWNSTREAM:g} h "
@@ -124,10 +126,24 @@ def study_fv(ctx: StudyContext) -> StudyResult:
                        parameters={"meshes": meshes, "reynolds": reynolds, "downstream": DOWNSTREAM})
 
 
+def _late(history: np.ndarray, column: int) -> np.ndarray:
+    """``column`` of the history over the last quarter of the run."""
+    return history[history[:, 0] >= 0.75 * history[-1, 0], column]
+
+
 def _count_drift(history: np.ndarray) -> float:
     """``(max - min)/mean`` of the particle count over the last quarter of the run."""
-    late = history[history[:, 0] >= 0.75 * history[-1, 0], PARTICLES]
+    late = _late(history, PARTICLES)
     return float((late.max() - late.min()) / late.mean())
+
+
+def _late_statistics(history: np.ndarray, column: int) -> tuple[float, float]:
+    """Mean and standard deviation of ``column`` over the last quarter of the run (NaN if empty)."""
+    if not len(history):
+        return math.nan, math.nan
+    late = _late(history, column)
+    late = late[np.isfinite(late)]
+    return (float(late.mean()), float(late.std())) if late.size else (math.nan, math.nan)
 
 
 @register("step_mppm", report="step")
@@ -152,12 +168,14 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 history = state.history_array()
                 values[method, n] = sep.x1
                 fv = fv_run(root, n, re, t_end=end).separation.x1
+                late_mean, late_std = _late_statistics(history, MONITOR)
                 steps_per_s = state.step / state.wall_seconds if state.wall_seconds > 0 else math.nan
                 mean_particles = float(history[:, PARTICLES].mean()) if len(history) else math.nan
                 rows.append({"Re": re, "method": method.upper(), "n_h": n,
                              f"x1/S at t = {t_end:g}": mppm_separation(*seed_end[:2], n).x1, "x1/S": sep.x1,
                              "Armaly": armaly_at(re), "rel. diff.": _relative(sep.x1, armaly_at(re)),
-                             "FV same mesh and t": fv, "x1/S from faces": face.x1, "x4/S": sep.x4,
+                             "FV same mesh and t": fv, "x1/S from faces": face.x1,
+                             "faces, mean last 1/4": late_mean, "faces, std last 1/4": late_std, "x4/S": sep.x4,
                              "x5/S": sep.x5, "t reached": state.time,
                              "particles (end)": state.positions.shape[0],
                              "count drift, last 1/4": _count_drift(history) if len(history) else math.nan,
@@ -170,7 +188,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n} reached t = {end:g}",
                                     state.time / end, 1.0 - 1e-9, 1.0 + 1e-9, "issue 4: no blow-up over the run"))
                 checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n}: particle-count drift, last 1/4",
-                                    _count_drift(history), 0.0, 0.05,
+                                    _count_drift(history) if len(history) else math.nan, 0.0, 0.05,
                                     "inflow injection and outlet removal must keep the count bounded: once the cloud "
                                     "is in equilibrium it varies by a few per cent (issue 4)"))
                 if n == max(m for m in meshes if method in plan[m]):
@@ -195,15 +213,18 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
     seed, _ = read_reference("cpu_time_diffusion.csv")
     if ctx.full:
         worst = cpu_frame[(cpu_frame.Re == 389) & (cpu_frame.method == "SD") & (cpu_frame.n_h == meshes[-1])
-                          & (cpu_frame.t == START_TIME)]
+                          & (np.abs(cpu_frame.t - START_TIME) <= 1e-9 * START_TIME)]
+        minutes = float(worst["total run s"].iloc[0]) / 60.0 if len(worst) else math.nan
         checks.append(Check("step_mppm", f"SD Re 389 n_h {meshes[-1]} to t = 100: total run minutes",
-                            float(worst["total run s"].iloc[0]) / 60.0, 0.0, 45.0,
+                            minutes, 0.0, 45.0,
                             "issue 4 target: under 45 minutes on this 2-core machine", target=True))
     machine = f"{platform.machine()}, {os.cpu_count()} cores, shared with other jobs while the runs were made"
     runs = "; ".join(f"n_h = {n}: {', '.join(m.upper() for m in plan[n])}" for n in meshes)
-    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; end time t = {t_end:g} (the seed's), "
-                f"{END_NOTE if ctx.full else ''}; runs {runs}{PS_NOTE if ctx.full else ''}. {X1_NOTE} FV column: the "
-                f"FV reference on the same mesh at the same end time.\n\n"
+    ends = (f"end time t = {t_end:g} (the seed's); {END_NOTE}, and then 'x1/S' is the value at t = {STEADY_END:g} and "
+            f"'x1/S at t = {t_end:g}' the value at the seed's end time" if ctx.full else f"end time t = {t_end:g}")
+    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; {ends}; runs {runs}"
+                f"{PS_NOTE if ctx.full else ''}. {X1_NOTE} FV column: the FV reference on the same mesh, run to the "
+                f"same end time or to its steady state if that comes first.\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\n"
                 f"CPU time (this machine: {machine}; resumed runs add up their parts):\n\n"
                 f"{markdown_table(cpu_frame, '{:.4g}')}\n\nThe seed's table (its machine, t = 100):\n\n"
@@ -253,7 +274,7 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
     ax.legend()
     path = save_figure(fig, ctx.figure_dir / "step_sweep.png")
     markdown = (f"FV to the steady state or t = {STEADY_END:g} (and in --full MPPM SD to t = 100, the seed's end "
-                f"time, {END_NOTE}) on n_h = {n}; {SETUP_GEOMETRY}.\n\n"
+                f"time; {END_NOTE}; 'MPPM t' is the end time reached) on n_h = {n}; {SETUP_GEOMETRY}.\n\n"
                 f"{markdown_table(frame, '{:.4g}')}\n\n![sweep]({ctx.figure_link(path)})\n")
     return StudyResult(name="step_sweep", report="step", title="Backward-facing step: reattachment over Re",
                        markdown=markdown, checks=checks, tables={"sweep": frame},

@@ -94,12 +94,18 @@ def run_tag(re: float, method: str, n: int, t_end: float, downstream: float = DO
     return f"re{re:g}_{method}_n{n}_ld{downstream:g}_t{t_end:g}"
 
 
-@functools.cache
 def mppm_run(root: str, re: float, method: str, n: int, t_end: float,
              downstream: float = DOWNSTREAM) -> tuple[Stepper, State, str]:
     """Run (or resume, or load) one MPPM step; returns the stepper, the state and a failure note.
-    A run beyond ``t = 100`` continues the finished ``t = 100`` run (as :func:`fv_run` does)."""
-    case = StepCase(float(re), inlet_cells=n, upstream=UPSTREAM, downstream=downstream)
+    A run beyond ``t = 100`` continues the finished ``t = 100`` run (as :func:`fv_run` does); each
+    run is made or loaded once per process, however its arguments are spelled."""
+    return _mppm_run(str(root), float(re), str(method), int(n), float(t_end), float(downstream))
+
+
+@functools.cache
+def _mppm_run(root: str, re: float, method: str, n: int, t_end: float,
+              downstream: float) -> tuple[Stepper, State, str]:
+    case = StepCase(re, inlet_cells=n, upstream=UPSTREAM, downstream=downstream)
     settings = Settings(diffusion=method)
     directory = Path(root) / run_tag(re, method, n, t_end, downstream)
     start = None

@@ -4,8 +4,9 @@ Velocity particles move with the flow (no convection term); a Cartesian pressure
 continuity by the projection method. Modules: :mod:`mesh` (pressure mesh, blocked cells),
 :mod:`pressure` (five-point equation, factorised once), :mod:`interpolation` (particle -> face,
 bilinear pressure gradient -> particle), :mod:`walls`, :mod:`particles` (seeding, management),
-:mod:`time_stepping`, :mod:`solver` (step, run, checkpoints), :mod:`cavity` (the lid-driven
-cavity case) and :mod:`diagnostics`.
+:mod:`time_stepping`, :mod:`solver` (one step), :mod:`controller` (a run: time loop, checkpoints,
+resume), :mod:`cavity` (the lid-driven cavity case), :mod:`step` (the backward-facing step) and
+:mod:`diagnostics`.
 """
 
 from partflow.mppm.cavity import CavityCase, run_case, setup

@@ -74,7 +74,7 @@ def run_case(case: CavityCase, settings: Settings, t_end: float, directory: str 
              checkpoint_every: int = 1000, callback: Callback | None = None,
              start: str | Path | None = None) -> tuple[Stepper, State]:
     """Run ``case`` to ``t_end``; with ``directory``, checkpoint to ``directory/checkpoint.npz`` and
-    resume from it when it holds the same case and settings (:func:`run_resumable`)."""
+    resume from it when it holds the same case and settings (:func:`~partflow.mppm.controller.run_resumable`)."""
     stepper, state = setup(case, settings)
     state = run_resumable(stepper, state, asdict(case), t_end, directory, checkpoint_every=checkpoint_every,
                           callback=callback, start=start)

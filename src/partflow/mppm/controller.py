@@ -128,16 +128,23 @@ def run_resumable(stepper: Stepper, state: State, case: dict[str, object], t_end
     the same ``case`` (a dict of the case parameters) and settings is resumed (a finished run is
     just loaded); without ``directory`` the run is not checkpointed.
 
-    ``start``: the checkpoint of an earlier, shorter run of the same case and settings, which a run
-    without a checkpoint of its own continues from instead of ``state`` (a run to t = 300 grows out
-    of the finished run to t = 100; its wall and diffusion times add up both parts).
+    ``start``: the final checkpoint of an earlier, shorter run of the same case and settings, which
+    a run without a checkpoint of its own continues from instead of ``state`` (a run to t = 300 grows
+    out of the finished run to t = 100; its wall and diffusion times add up both parts). A start
+    already at ``t_end`` is copied into ``directory``. The checkpoint does not record the end time
+    of the run that wrote it, so pass a finished run: a mid-run checkpoint would continue without
+    the shortened step that landed that run on its end time.
     """
+    t_end = check_real("t_end", t_end, low=0.0, low_open=True)
     checkpoint = None if directory is None else Path(directory) / "checkpoint.npz"
     resumed_from: Path | None = None
     own = None if checkpoint is None else _saved_run(checkpoint, case, stepper.settings)
     if own is not None:
         state, resumed_from = own, checkpoint
     elif start is not None:
+        if not Path(start).is_file():
+            raise InvalidArgumentError(f"start = {str(start)!r} is not a file; pass the checkpoint.npz of a "
+                                       "finished shorter run")
         begun = _saved_run(Path(start), case, stepper.settings)
         if begun is None:
             raise InvalidArgumentError(f"start = {str(start)!r} must be a checkpoint of the same case and settings "
@@ -146,6 +153,8 @@ def run_resumable(stepper: Stepper, state: State, case: dict[str, object], t_end
             raise InvalidArgumentError(f"start = {str(start)!r} is at t = {begun.time:.6g}, beyond t_end = {t_end:g}")
         state, resumed_from = begun, Path(start)
     if resumed_from is not None and state.time >= t_end * (1.0 - 1e-12):
+        if checkpoint is not None and resumed_from != checkpoint:
+            save_state(checkpoint, state, {"settings": asdict(stepper.settings), "case": case})
         return state
     return run(stepper, state, t_end, checkpoint_path=checkpoint,
                checkpoint_every=checkpoint_every if checkpoint else 0, meta={"case": case}, callback=callback,

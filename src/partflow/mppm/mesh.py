@@ -43,7 +43,8 @@ class PressureMesh:
         object.__setattr__(self, "lower", (float(lo[0]), float(lo[1])))
         object.__setattr__(self, "upper", (float(hi[0]), float(hi[1])))
         if self.blocked is not None:
-            mask = np.asarray(self.blocked, dtype=bool)
+            mask = np.array(self.blocked, dtype=bool)  # a copy, read-only: open_face_points is cached
+            mask.flags.writeable = False
             if mask.shape != (self.nx, self.ny):
                 raise InvalidArgumentError(f"blocked has shape {mask.shape}, expected ({self.nx}, {self.ny})")
             if mask.all():

@@ -320,7 +320,8 @@ def setup(case: StepCase, settings: Settings) -> tuple[Stepper, State]:
 def run_case(case: StepCase, settings: Settings, t_end: float, directory: str | Path | None = None, *,
              checkpoint_every: int = 1000, callback: Callback | None = None,
              start: str | Path | None = None) -> tuple[Stepper, State]:
-    """Run ``case`` to ``t_end`` with checkpoints and resume in ``directory`` (:func:`run_resumable`)."""
+    """Run ``case`` to ``t_end`` with checkpoints and resume in ``directory``
+    (:func:`~partflow.mppm.controller.run_resumable`; ``start``: continue a shorter run)."""
     stepper, state = setup(case, settings)
     state = run_resumable(stepper, state, asdict(case), t_end, directory, checkpoint_every=checkpoint_every,
                           callback=callback, start=start)
