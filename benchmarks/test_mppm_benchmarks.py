@@ -3,8 +3,9 @@
 Run: ``pytest benchmarks/test_mppm_benchmarks.py --benchmark-only``. Each benchmark evolves the 128^2
 cavity (Re 1000, 1 particle per cell, re = 3.1 h_p, about 30 neighbours) for 40 steps from rest first
 so the cloud is no longer a lattice, then times one piece of a step. ``extra_info`` carries the
-particle count, so particle-steps per second = particles / mean time. The full step and its two
-largest parts run with 1 and 2 numba threads (the ``threads`` fixture).
+particle count, so particle-steps per second = particles / mean time. The full step and its parts
+(Laplacian assembly, semi-implicit solve, face interpolation, particle management) run with 1 and 2
+numba threads (the ``threads`` fixture); ``benchmarks/report.py`` sets the parts beside the step.
 """
 
 import numpy as np
@@ -13,7 +14,9 @@ import pytest
 from partflow.mppm.cavity import CavityCase, setup
 from partflow.mppm.controller import run
 from partflow.mppm.interpolation import face_velocities
+from partflow.mppm.particles import manage_particles
 from partflow.mppm.solver import Settings
+from partflow.mppm.walls import keep_inside
 
 MESH = 128
 
@@ -55,6 +58,38 @@ def test_face_interpolation(benchmark, evolved, threads, method):
     benchmark.pedantic(face_velocities, args=(problem.mesh, cloud, values, problem.influence_radius,
                                               problem.closed_u, problem.closed_v, method),
                        rounds=10, iterations=1, warmup_rounds=1)
+
+
+def test_laplacian_assembly(benchmark, evolved, threads):
+    """The PS/SD Laplacian of the cloud plus wall particles (neighbour search included), as a step builds it."""
+    stepper, state = evolved
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
+    benchmark.pedantic(stepper.laplacian, args=(state.positions,), rounds=10, iterations=1, warmup_rounds=1)
+
+
+def test_semi_implicit_solve(benchmark, evolved, threads):
+    """``(I - dt nu L) u* = u + dt nu L_fw u_w`` on the assembled Laplacian (BiCGSTAB, both components)."""
+    stepper, state = evolved
+    laplacian = stepper.laplacian(state.positions)
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
+    benchmark.pedantic(stepper.diffuse, args=(state.velocities, laplacian, 0.5 / MESH, state.step, state.time),
+                       rounds=10, iterations=1, warmup_rounds=1)
+
+
+def test_particle_management(benchmark, evolved, threads):
+    """Close pairs, crowded cells and holes (refilled by the quadratic fit) after the particles moved by dt."""
+    stepper, state = evolved
+    problem, settings = stepper.problem, stepper.settings
+    moved = state.positions + 0.5 / MESH * state.velocities
+    keep_inside(moved, problem.mesh.lower, problem.mesh.upper, settings.wall_margin * problem.spacing)
+
+    def manage():
+        return manage_particles(moved, state.velocities, problem.mesh.lower, problem.mesh.upper, problem.spacing,
+                                settings.min_distance * problem.spacing, settings.max_per_cell,
+                                lambda *args: stepper.sample(*args, settings.refill_interpolation))
+
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
+    benchmark.pedantic(manage, rounds=10, iterations=1, warmup_rounds=1)
 
 
 def test_pressure_solve(benchmark, evolved):
