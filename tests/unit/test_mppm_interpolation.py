@@ -127,3 +127,46 @@ def test_quadratic_interpolation_with_a_particle_on_the_point_returns_its_value(
     values = rng.normal(size=41)
     out = interpolate_to_points(np.array([[0.5, 0.5]]), positions, values, 0.1, (0, 0), (1, 1), method="quadratic")
     assert out[0] == pytest.approx(values[0], abs=1e-6)
+
+
+def _layered_fill_reference(mesh, pressure):
+    """The definition, array by array: each sweep fills the blocked cells next to known ones with
+    the mean of their known neighbours."""
+    filled = np.array(pressure, dtype=float)
+    known = mesh.fluid.copy()
+    while not known.all():
+        total = np.zeros_like(filled)
+        count = np.zeros_like(filled)
+        for axis in (0, 1):
+            for shift in (1, -1):
+                value = np.roll(np.where(known, filled, 0.0), shift, axis=axis)
+                present = np.roll(known, shift, axis=axis).astype(float)
+                edge = [slice(None)] * 2
+                edge[axis] = 0 if shift == 1 else -1
+                value[tuple(edge)] = 0.0
+                present[tuple(edge)] = 0.0
+                total += value
+                count += present
+        new = ~known & (count > 0)
+        filled[new] = total[new] / count[new]
+        known |= new
+    return np.pad(filled, 1, mode="edge")
+
+
+@pytest.mark.parametrize("shape", ["step", "l_shape", "islands", "none"])
+def test_ghost_padded_pressure_fills_blocked_cells_layer_by_layer(shape):
+    rng = np.random.default_rng(3)
+    blocked = np.zeros((12, 9), dtype=bool)
+    if shape == "step":
+        blocked[:5, :4] = True
+    elif shape == "l_shape":
+        blocked[:6, :7] = True
+        blocked[:3, 7:] = True
+    elif shape == "islands":
+        blocked = rng.random((12, 9)) < 0.4
+        blocked[6, 4] = False
+    mesh = PressureMesh(12, 9, (-1.0, 0.0), (3.0, 1.5), blocked=blocked)
+    pressure = np.asfortranarray(rng.normal(size=(12, 9)))
+    padded = ghost_padded_pressure(mesh, pressure)
+    assert np.array_equal(padded, _layered_fill_reference(mesh, pressure))
+    assert np.array_equal(padded[1:-1, 1:-1][mesh.fluid], pressure[mesh.fluid])

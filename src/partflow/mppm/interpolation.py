@@ -17,7 +17,12 @@ from __future__ import annotations
 import numpy as np
 
 from partflow.errors import InvalidArgumentError
-from partflow.mppm.impl.kernels import bilinear_gradient, quadratic_interpolation, weighted_interpolation
+from partflow.mppm.impl.kernels import (
+    bilinear_gradient,
+    fill_blocked_cells,
+    quadratic_interpolation,
+    weighted_interpolation,
+)
 from partflow.mppm.mesh import PressureMesh
 from partflow.operators.box import Box
 from partflow.operators.neighbours import cell_list
@@ -85,25 +90,12 @@ def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.nd
 
 def ghost_padded_pressure(mesh: PressureMesh, pressure: np.ndarray) -> np.ndarray:
     """Pressure with one ghost layer mirrored across the box walls; blocked cells take the mean
-    of their fluid (or already filled) neighbours, so ``dp/dn ~ 0`` on every wall."""
-    filled = np.array(pressure, dtype=float, copy=True)
-    known = mesh.fluid.copy()
-    while not known.all():
-        total = np.zeros_like(filled)
-        count = np.zeros_like(filled)
-        for axis in (0, 1):
-            for shift in (1, -1):
-                value = np.roll(np.where(known, filled, 0.0), shift, axis=axis)
-                present = np.roll(known, shift, axis=axis).astype(float)
-                edge = [slice(None)] * 2
-                edge[axis] = 0 if shift == 1 else -1
-                value[tuple(edge)] = 0.0
-                present[tuple(edge)] = 0.0
-                total += value
-                count += present
-        new = ~known & (count > 0)
-        filled[new] = total[new] / count[new]
-        known |= new
+    of their fluid (or already filled) neighbours, layer by layer from the fluid inwards
+    (:attr:`PressureMesh.blocked_fill_order`), so ``dp/dn ~ 0`` on every wall."""
+    filled = np.array(pressure, dtype=float, order="C", copy=True)
+    targets, sources = mesh.blocked_fill_order
+    if targets.size:
+        fill_blocked_cells(filled.reshape(-1), targets, sources)
     return np.pad(filled, 1, mode="edge")
 
 

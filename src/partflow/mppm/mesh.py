@@ -92,6 +92,34 @@ class PressureMesh:
             array.flags.writeable = False
         return points, open_x, open_y
 
+    @functools.cached_property
+    def blocked_fill_order(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(targets, sources)``: the blocked cells (flat indices) in the order in which they are filled
+        from their neighbours, layer by layer from the fluid inwards, and for each its four neighbours
+        (x-1, x+1, y-1, y+1; -1 where that neighbour is outside the box or not yet filled when its
+        layer starts). Used by :func:`partflow.mppm.interpolation.ghost_padded_pressure`; computed once
+        per mesh (read-only arrays)."""
+        index = np.arange(self.nx * self.ny).reshape(self.nx, self.ny)
+        known = self.fluid.copy()
+        targets, sources = [np.empty(0, dtype=np.int64)], [np.empty((0, 4), dtype=np.int64)]
+        while not known.all():
+            layer = []
+            for axis in (0, 1):
+                for shift in (1, -1):
+                    source = np.roll(np.where(known, index, -1), shift, axis=axis)
+                    edge = [slice(None)] * 2
+                    edge[axis] = 0 if shift == 1 else -1
+                    source[tuple(edge)] = -1
+                    layer.append(source)
+            new = ~known & (np.stack(layer) >= 0).any(axis=0)
+            targets.append(index[new])
+            sources.append(np.stack([source[new] for source in layer], axis=1))
+            known |= new
+        order = (np.concatenate(targets), np.concatenate(sources))
+        for array in order:
+            array.flags.writeable = False
+        return order
+
     def open_x_faces(self) -> np.ndarray:
         """``(nx + 1, ny)`` bool: x-faces with fluid on both sides (outer box faces are closed)."""
         fluid = self.fluid

@@ -256,6 +256,21 @@ def thin_crowded_cells(positions, keep, lower, upper, ncx, ncy, max_per_cell):
     return crowded, empty[:holes]
 
 
+@nb.njit(cache=True)
+def fill_blocked_cells(values, targets, sources):
+    """In place on the flat cell array ``values``: in the order of ``targets``, each target takes the
+    mean of ``values`` over its sources ``>= 0`` (:attr:`partflow.mppm.mesh.PressureMesh.blocked_fill_order`)."""
+    for k in range(targets.size):
+        total = 0.0
+        count = 0.0
+        for m in range(sources.shape[1]):
+            s = sources[k, m]
+            if s >= 0:
+                total += values[s]
+                count += 1.0
+        values[targets[k]] = total / count
+
+
 @nb.njit(cache=True, parallel=True)
 def bilinear_gradient(points, padded, lower, dx, dy, out):
     """Gradient of the bilinear shape function (seed slide "Pressure gradient") at ``points``.
