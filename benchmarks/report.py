@@ -89,7 +89,9 @@ def _step_parts_section(rows: list[dict]) -> list[str]:
             lines = ["## MPPM: where the time of a cavity step goes", "",
                      "Medians of the part benchmarks (same evolved 128^2 cloud, same run) against the full step; "
                      "the pressure solve runs on one thread. 'rest' is the step minus its parts: the step's own "
-                     "array work, cell lists, time step and checks, all serial.", ""]
+                     "array work, cell lists, time step and checks, all serial. Each part is timed on its own, "
+                     "so on this shared machine 'rest' carries the noise of all of them and can come out "
+                     "negative; compare a part's 1- and 2-thread times rather than the shares.", ""]
         lines += [f"**{method.upper()}**", "", "| part | 1 thread (ms) | share | 2 threads (ms) | share | speed-up |",
                   "|---|---|---|---|---|---|"]
         total = {t: medians["test_full_step", method, t] for t in (1, 2)}
