@@ -171,8 +171,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 late_mean, late_std = _late_statistics(history, MONITOR)
                 steps_per_s = state.step / state.wall_seconds if state.wall_seconds > 0 else math.nan
                 mean_particles = float(history[:, PARTICLES].mean()) if len(history) else math.nan
-                rows.append({"Re": re, "method": method.upper(), "n_h": n,
-                             f"x1/S at t = {t_end:g}": mppm_separation(*seed_end[:2], n).x1, "x1/S": sep.x1,
+                at_seed_end = {f"x1/S at t = {t_end:g}": mppm_separation(*seed_end[:2], n).x1} if ctx.full else {}
+                rows.append({"Re": re, "method": method.upper(), "n_h": n, **at_seed_end, "x1/S": sep.x1,
                              "Armaly": armaly_at(re), "rel. diff.": _relative(sep.x1, armaly_at(re)),
                              "FV same mesh and t": fv, "x1/S from faces": face.x1,
                              "faces, mean last 1/4": late_mean, "faces, std last 1/4": late_std, "x4/S": sep.x4,
