@@ -132,7 +132,9 @@ def _late(history: np.ndarray, column: int) -> np.ndarray:
 
 
 def _count_drift(history: np.ndarray) -> float:
-    """``(max - min)/mean`` of the particle count over the last quarter of the run."""
+    """``(max - min)/mean`` of the particle count over the last quarter of the run (NaN if empty)."""
+    if not len(history):
+        return math.nan
     late = _late(history, PARTICLES)
     return float((late.max() - late.min()) / late.mean())
 
@@ -178,7 +180,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                              "faces, mean last 1/4": late_mean, "faces, std last 1/4": late_std, "x4/S": sep.x4,
                              "x5/S": sep.x5, "t reached": state.time,
                              "particles (end)": state.positions.shape[0],
-                             "count drift, last 1/4": _count_drift(history) if len(history) else math.nan,
+                             "count drift, last 1/4": _count_drift(history),
                              "M particle-steps/s (whole run)": mean_particles * steps_per_s / 1e6, "note": note})
                 for run_state in (seed_end[1], state) if end > t_end else (state,):
                     cpu.append({"Re": re, "method": method.upper(), "n_h": n, "t": run_state.time,
@@ -188,7 +190,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n} reached t = {end:g}",
                                     state.time / end, 1.0 - 1e-9, 1.0 + 1e-9, "issue 4: no blow-up over the run"))
                 checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n}: particle-count drift, last 1/4",
-                                    _count_drift(history) if len(history) else math.nan, 0.0, 0.05,
+                                    _count_drift(history), 0.0, 0.05,
                                     "inflow injection and outlet removal must keep the count bounded: once the cloud "
                                     "is in equilibrium it varies by a few per cent (issue 4)"))
                 if n == max(m for m in meshes if method in plan[m]):

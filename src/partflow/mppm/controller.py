@@ -152,10 +152,8 @@ def run_resumable(stepper: Stepper, state: State, case: dict[str, object], t_end
         if begun.time > t_end * (1.0 + 1e-12):
             raise InvalidArgumentError(f"start = {str(start)!r} is at t = {begun.time:.6g}, beyond t_end = {t_end:g}")
         state, resumed_from = begun, Path(start)
-    if resumed_from is not None and state.time >= t_end * (1.0 - 1e-12):
-        if checkpoint is not None and resumed_from != checkpoint:
-            save_state(checkpoint, state, {"settings": asdict(stepper.settings), "case": case})
-        return state
+    if checkpoint is not None and resumed_from == checkpoint and state.time >= t_end * (1.0 - 1e-12):
+        return state  # a finished run, just loaded; a finished start goes to run(), which saves it here
     return run(stepper, state, t_end, checkpoint_path=checkpoint,
                checkpoint_every=checkpoint_every if checkpoint else 0, meta={"case": case}, callback=callback,
                resumed_from=resumed_from)
