@@ -5,7 +5,12 @@ import pytest
 
 from partflow.errors import InvalidArgumentError
 from partflow.mppm.impl.kernels import _constant_term
-from partflow.mppm.interpolation import ghost_padded_pressure, interpolate_to_points, pressure_gradient_at
+from partflow.mppm.interpolation import (
+    face_velocities,
+    ghost_padded_pressure,
+    interpolate_to_points,
+    pressure_gradient_at,
+)
 from partflow.mppm.mesh import PressureMesh
 
 
@@ -35,6 +40,41 @@ def test_interpolation_errors():
         interpolate_to_points(np.array([[0.1, 0.1]]), positions, np.zeros(3), 0.1, (0, 0), (1, 1))
     with pytest.raises(InvalidArgumentError):
         interpolate_to_points(np.array([[0.1, 0.1]]), positions, np.zeros(2), -1.0, (0, 0), (1, 1))
+
+
+@pytest.mark.parametrize("method", ["weighted", "quadratic"])
+def test_face_velocities_take_the_normal_component_at_each_open_face(method):
+    """u on the open x-faces and v on the open y-faces, each as interpolate_to_points gives it (the
+    weighted average also against the all-pairs sum); closed faces keep the wall velocity."""
+    blocked = np.zeros((8, 8), bool)
+    blocked[:3, :2] = True
+    mesh = PressureMesh(8, 8, blocked=blocked)
+    rng = np.random.default_rng(3)
+    positions = rng.random((700, 2))
+    velocities = rng.standard_normal((700, 2))
+    closed_u = np.full((9, 8), 0.25)
+    closed_v = np.full((8, 9), -0.5)
+    re = 0.1
+    u_face, v_face = face_velocities(mesh, positions, velocities, re, closed_u, closed_v, method)
+    points, open_x, open_y = mesh.open_face_points
+    expected = interpolate_to_points(points, positions, velocities, re, (0, 0), (1, 1), method)
+    count_x = int(open_x.sum())
+    assert np.array_equal(u_face[open_x], expected[:count_x, 0])
+    assert np.array_equal(v_face[open_y], expected[count_x:, 1])
+    assert np.all(u_face[~open_x] == 0.25) and np.all(v_face[~open_y] == -0.5)
+    if method == "weighted":
+        dist = np.sqrt(((points[:, None, :] - positions[None, :, :]) ** 2).sum(axis=2))
+        w = np.where(dist < re, re / np.maximum(dist, 1e-9 * re) - 1.0, 0.0)
+        reference = (w @ velocities) / w.sum(axis=1)[:, None]
+        np.testing.assert_allclose(u_face[open_x], reference[:count_x, 0], rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(v_face[open_y], reference[count_x:, 1], rtol=1e-12, atol=1e-14)
+
+
+def test_face_velocities_refuse_a_hole_larger_than_re():
+    mesh = PressureMesh(4, 4)
+    positions = np.array([[0.1, 0.1], [0.2, 0.1], [0.1, 0.2]])
+    with pytest.raises(InvalidArgumentError, match="no particle within re"):
+        face_velocities(mesh, positions, np.zeros((3, 2)), 0.2, np.zeros((5, 4)), np.zeros((4, 5)))
 
 
 def test_bilinear_gradient_exact_for_bilinear_pressure_inside():

@@ -1,6 +1,7 @@
 """The fast kernels against plain references: column-slice neighbour search, vectorised PS/SD
 assembly, BiCGSTAB diffusion, weighted interpolation and the close-pair test (issue 3)."""
 
+import numba
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -140,6 +141,24 @@ def test_implicit_diffusion_matches_a_direct_solve():
     again = values[:nf].copy()
     implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values.copy(), a, 1e-12, 500, again)
     assert np.array_equal(again, out)
+
+
+def test_implicit_diffusion_does_not_depend_on_the_thread_count():
+    """The components run on their own threads and the mat-vec rows in parallel, but every sum keeps
+    its order, so one thread and two give the same bits."""
+    lap, nf, nw = _cavity_laplacian()
+    values = np.random.default_rng(7).standard_normal((nf + nw, 2))
+    results = []
+    threads = numba.get_num_threads()
+    try:
+        for count in sorted({1, threads}):
+            numba.set_num_threads(count)
+            out = values[:nf].copy()
+            implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, 0.01, 1e-10, 500, out)
+            results.append(out)
+    finally:
+        numba.set_num_threads(threads)
+    assert all(np.array_equal(results[0], other) for other in results[1:])
 
 
 def test_lockstep_components_stop_on_their_own():

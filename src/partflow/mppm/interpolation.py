@@ -25,10 +25,21 @@ from partflow.mppm.impl.kernels import (
 )
 from partflow.mppm.mesh import PressureMesh
 from partflow.operators.box import Box
+from partflow.operators.impl.neighbour_kernels import CellList
 from partflow.operators.neighbours import cell_list
 from partflow.validation import check_choice, check_finite_array, check_real
 
-INTERPOLATIONS = {"weighted": weighted_interpolation, "quadratic": quadratic_interpolation}
+
+def _weighted_components(points: np.ndarray, values: np.ndarray, re: float, cells: CellList,
+                         out: np.ndarray) -> None:
+    """Both components of ``values`` (``(n, 2)``, sorted as ``cells``) by the seed's weighted average."""
+    column = np.empty(points.shape[0])
+    for k in range(2):
+        weighted_interpolation(points, np.ascontiguousarray(values[:, k]), re, cells, column)
+        out[:, k] = column
+
+
+INTERPOLATIONS = {"weighted": _weighted_components, "quadratic": quadratic_interpolation}
 
 
 def cell_grid(lower: tuple[float, float], upper: tuple[float, float],
@@ -38,6 +49,29 @@ def cell_grid(lower: tuple[float, float], upper: tuple[float, float],
     lengths = np.asarray(upper, dtype=float) - low
     ncx, ncy = (max(1, int(length / size)) for length in lengths)
     return low, float(max(lengths[0] / ncx, lengths[1] / ncy)), ncx, ncy
+
+
+def _checked_cloud(positions: np.ndarray, values: np.ndarray, re: float, lower: tuple[float, float],
+                   upper: tuple[float, float]) -> tuple[float, CellList, np.ndarray, bool]:
+    """``(re, cell list of the particles, values as (n, 2) in its sorted order, values were 1-D)``."""
+    radius = check_real("re", re, low=0.0, low_open=True)
+    pos = check_finite_array("positions", positions, ndim=2, shape=(None, 2))
+    vals = check_finite_array("values", values)
+    column = vals.ndim == 1
+    if vals.shape[0] != pos.shape[0] or vals.ndim > 2 or (vals.ndim == 2 and vals.shape[1] != 2):
+        raise InvalidArgumentError(f"values has shape {vals.shape}, expected ({pos.shape[0]},) or ({pos.shape[0]}, 2)")
+    vals2 = np.c_[vals, np.zeros_like(vals)] if column else vals
+    cells = cell_list(pos, radius, Box(tuple(lower), tuple(upper), (False, False)))
+    return radius, cells, vals2[cells.order], column
+
+
+def _check_covered(points: np.ndarray, out: np.ndarray, re: float) -> None:
+    """A NaN in ``out`` marks a point without particles within ``re``."""
+    missing = np.isnan(out)
+    if missing.any():
+        bad = int(np.flatnonzero(missing.reshape(out.shape[0], -1).any(axis=1))[0])
+        raise InvalidArgumentError(f"point {tuple(points[bad])} has no particle within re = {re:g}; "
+                                   "the cloud has a hole larger than the influence radius")
 
 
 def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.ndarray, re: float,
@@ -51,40 +85,41 @@ def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.
     Raises :class:`InvalidArgumentError` if a point has no particle within ``re``.
     """
     kernel = INTERPOLATIONS[check_choice("method", method, tuple(INTERPOLATIONS))]
-    radius = check_real("re", re, low=0.0, low_open=True)
     pts = check_finite_array("points", points, ndim=2, shape=(None, 2))
-    pos = check_finite_array("positions", positions, ndim=2, shape=(None, 2))
-    vals = check_finite_array("values", values)
-    column = vals.ndim == 1
-    if vals.shape[0] != pos.shape[0] or vals.ndim > 2 or (vals.ndim == 2 and vals.shape[1] != 2):
-        raise InvalidArgumentError(f"values has shape {vals.shape}, expected ({pos.shape[0]},) or ({pos.shape[0]}, 2)")
-    vals2 = np.c_[vals, np.zeros_like(vals)] if column else vals
-    cells = cell_list(pos, radius, Box(tuple(lower), tuple(upper), (False, False)))
+    radius, cells, sorted_values, column = _checked_cloud(positions, values, re, lower, upper)
     out = np.empty((pts.shape[0], 2))
-    kernel(pts, vals2[cells.order], radius, cells, out)
-    if np.isnan(out[:, 0]).any():
-        bad = int(np.flatnonzero(np.isnan(out[:, 0]))[0])
-        raise InvalidArgumentError(f"point {tuple(pts[bad])} has no particle within re = {radius:g}; "
-                                   "the cloud has a hole larger than the influence radius")
+    kernel(pts, sorted_values, radius, cells, out)
+    _check_covered(pts, out[:, 0], radius)
     return out[:, 0] if column else out
 
 
 def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.ndarray, re: float,
                     closed_u: np.ndarray, closed_v: np.ndarray,
                     method: str = "weighted") -> tuple[np.ndarray, np.ndarray]:
-    """``(u_face, v_face)`` from particle velocities (:func:`interpolate_to_points` by ``method``);
-    closed faces keep ``closed_u``/``closed_v``.
+    """``(u_face, v_face)`` from particle velocities (:func:`interpolate_to_points` by ``method``:
+    u at the open x-faces, v at the open y-faces); closed faces keep ``closed_u``/``closed_v``.
 
     ``closed_u`` (``(nx+1, ny)``) and ``closed_v`` (``(nx, ny+1)``) hold the wall velocity normal to
     each closed face (their entries on open faces are ignored).
     """
+    check_choice("method", method, tuple(INTERPOLATIONS))
     points, open_x, open_y = mesh.open_face_points
-    values = interpolate_to_points(points, positions, velocities, re, mesh.lower, mesh.upper, method)
     count_x = int(open_x.sum())
+    radius, cells, sorted_values, _ = _checked_cloud(positions, velocities, re, mesh.lower, mesh.upper)
+    normal = np.empty(points.shape[0])
+    if method == "weighted":
+        for k, part in enumerate((slice(0, count_x), slice(count_x, None))):
+            weighted_interpolation(points[part], np.ascontiguousarray(sorted_values[:, k]), radius, cells,
+                                   normal[part])
+    else:
+        both = np.empty((points.shape[0], 2))
+        quadratic_interpolation(points, sorted_values, radius, cells, both)
+        normal[:count_x], normal[count_x:] = both[:count_x, 0], both[count_x:, 1]
+    _check_covered(points, normal, radius)
     u_face = np.array(closed_u, dtype=float, copy=True)
     v_face = np.array(closed_v, dtype=float, copy=True)
-    u_face[open_x] = values[:count_x, 0]
-    v_face[open_y] = values[count_x:, 1]
+    u_face[open_x] = normal[:count_x]
+    v_face[open_y] = normal[count_x:]
     return u_face, v_face
 
 

@@ -81,13 +81,90 @@ def _dot(x, y):
 
 
 @nb.njit(cache=True)
+def _start(k, b, r, rtol, tol, rho_new, active, iterations):
+    """Component ``k``: ``r = b - A x`` (``r`` holds ``A x``), its norm and the stopping tolerance."""
+    rr = 0.0
+    bb = 0.0
+    for i in range(r.shape[1]):
+        r[k, i] = b[k, i] - r[k, i]
+        rr += r[k, i] * r[k, i]
+        bb += b[k, i] * b[k, i]
+    tol[k] = rtol * max(np.sqrt(bb), 1e-300)
+    rho_new[k] = rr
+    iterations[k] = 0
+    active[k] = np.sqrt(rr) > tol[k]
+
+
+@nb.njit(cache=True)
+def _direction(k, diag_inv, r, p, v, y, rho, rho_new, alpha, omega, active, iterations):
+    """Component ``k``: the search direction ``p = r + beta (p - omega v)`` and ``y = M^-1 p``."""
+    if active[k] and rho_new[k] == 0.0:
+        active[k] = False
+        iterations[k] = -1
+    if not active[k]:
+        return
+    beta = (rho_new[k] / rho[k]) * (alpha[k] / omega[k])
+    for i in range(r.shape[1]):
+        p[k, i] = r[k, i] + beta * (p[k, i] - omega[k] * v[k, i])
+        y[k, i] = diag_inv[i] * p[k, i]
+
+
+@nb.njit(cache=True)
+def _half_step(k, it, diag_inv, r_hat, r, v, x, y, z, tol, rho_new, alpha, active, iterations):
+    """Component ``k``: ``x += alpha y``, ``r -= alpha v`` (``v = A y``); stop or ``z = M^-1 r``."""
+    if not active[k]:
+        return
+    alpha[k] = rho_new[k] / _dot(r_hat[k], v[k])
+    rr = 0.0
+    for i in range(r.shape[1]):
+        x[k, i] += alpha[k] * y[k, i]
+        r[k, i] -= alpha[k] * v[k, i]
+        rr += r[k, i] * r[k, i]
+    if np.sqrt(rr) <= tol[k]:
+        active[k] = False
+        iterations[k] = it
+        return
+    for i in range(r.shape[1]):
+        z[k, i] = diag_inv[i] * r[k, i]
+
+
+@nb.njit(cache=True)
+def _full_step(k, it, r_hat, r, t, x, z, tol, rho, rho_new, omega, active, iterations):
+    """Component ``k``: ``omega = (t.r)/(t.t)`` (``t = A z``), ``x += omega z``, ``r -= omega t``; stop?"""
+    if not active[k]:
+        return
+    tt = 0.0
+    tr = 0.0
+    for i in range(r.shape[1]):
+        tt += t[k, i] * t[k, i]
+        tr += t[k, i] * r[k, i]
+    omega[k] = tr / tt if tt > 0.0 else 0.0
+    rr = 0.0
+    rho[k] = rho_new[k]
+    rn = 0.0
+    for i in range(r.shape[1]):
+        x[k, i] += omega[k] * z[k, i]
+        r[k, i] -= omega[k] * t[k, i]
+        rr += r[k, i] * r[k, i]
+        rn += r_hat[k, i] * r[k, i]
+    rho_new[k] = rn
+    if np.sqrt(rr) <= tol[k]:
+        active[k] = False
+        iterations[k] = it
+    elif omega[k] == 0.0:
+        active[k] = False
+        iterations[k] = -1
+
+
+@nb.njit(cache=True, parallel=True)
 def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, iterations):
     """Jacobi-preconditioned BiCGSTAB for ``(I - a L_ff) x[k] = b[k]``, both components in lockstep.
 
     Each component keeps its own scalars and stops on its own (``iterations[k]``: its iteration
-    count, -1 if it did not converge); its arithmetic is that of a solo solve. The vector updates
-    carry the dot products that follow them; the preconditioned vectors y, z have length n with
-    zero wall entries, so the mat-vec needs no test for wall columns.
+    count, -1 if it did not converge); its arithmetic is that of a solo solve, and its vector
+    updates (whose sums keep their order) run on their own thread, the two components side by
+    side. The vector updates carry the dot products that follow them; the preconditioned vectors
+    y, z have length n with zero wall entries, so the mat-vec needs no test for wall columns.
     """
     n = indptr.size - 1
     r = np.empty((2, nf))
@@ -104,86 +181,35 @@ def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, itera
     omega = np.ones(2)
     rho_new = np.empty(2)
     active = np.ones(2, dtype=np.bool_)
-    for k in range(2):
-        rr = 0.0
-        bb = 0.0
-        for i in range(nf):
-            r[k, i] = b[k, i] - r[k, i]
-            rr += r[k, i] * r[k, i]
-            bb += b[k, i] * b[k, i]
-        tol[k] = rtol * max(np.sqrt(bb), 1e-300)
-        rho_new[k] = rr
-        iterations[k] = 0
-        active[k] = np.sqrt(rr) > tol[k]
+    for k in nb.prange(2):
+        _start(k, b, r, rtol, tol, rho_new, active, iterations)
     r_hat = r.copy()
     for it in range(1, maxiter + 1):
-        for k in range(2):
-            if active[k] and rho_new[k] == 0.0:
-                active[k] = False
-                iterations[k] = -1
-            if not active[k]:
-                continue
-            beta = (rho_new[k] / rho[k]) * (alpha[k] / omega[k])
-            for i in range(nf):
-                p[k, i] = r[k, i] + beta * (p[k, i] - omega[k] * v[k, i])
-                y[k, i] = diag_inv[i] * p[k, i]
+        for k in nb.prange(2):
+            _direction(k, diag_inv, r, p, v, y, rho, rho_new, alpha, omega, active, iterations)
         if not active.any():
             return
         _apply(indptr, indices, data, nf, a, y, v)
-        for k in range(2):
-            if not active[k]:
-                continue
-            alpha[k] = rho_new[k] / _dot(r_hat[k], v[k])
-            rr = 0.0
-            for i in range(nf):
-                x[k, i] += alpha[k] * y[k, i]
-                r[k, i] -= alpha[k] * v[k, i]
-                rr += r[k, i] * r[k, i]
-            if np.sqrt(rr) <= tol[k]:
-                active[k] = False
-                iterations[k] = it
-                continue
-            for i in range(nf):
-                z[k, i] = diag_inv[i] * r[k, i]
+        for k in nb.prange(2):
+            _half_step(k, it, diag_inv, r_hat, r, v, x, y, z, tol, rho_new, alpha, active, iterations)
         if not active.any():
             return
         _apply(indptr, indices, data, nf, a, z, t)
-        for k in range(2):
-            if not active[k]:
-                continue
-            tt = 0.0
-            tr = 0.0
-            for i in range(nf):
-                tt += t[k, i] * t[k, i]
-                tr += t[k, i] * r[k, i]
-            omega[k] = tr / tt if tt > 0.0 else 0.0
-            rr = 0.0
-            rho[k] = rho_new[k]
-            rn = 0.0
-            for i in range(nf):
-                x[k, i] += omega[k] * z[k, i]
-                r[k, i] -= omega[k] * t[k, i]
-                rr += r[k, i] * r[k, i]
-                rn += r_hat[k, i] * r[k, i]
-            rho_new[k] = rn
-            if np.sqrt(rr) <= tol[k]:
-                active[k] = False
-                iterations[k] = it
-            elif omega[k] == 0.0:
-                active[k] = False
-                iterations[k] = -1
+        for k in nb.prange(2):
+            _full_step(k, it, r_hat, r, t, x, z, tol, rho, rho_new, omega, active, iterations)
     for k in range(2):
         if active[k]:
             iterations[k] = -1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _setup(indptr, indices, data, nf, values, a):
-    """One pass over the fluid rows: ``1 / (1 - a L_ii)`` and the right-hand sides
-    ``b_k = u_k + a L_fw u_w,k`` of both components (rows of ``b``)."""
+    """One pass over the fluid rows (in parallel; each row's sums keep their order):
+    ``1 / (1 - a L_ii)`` and the right-hand sides ``b_k = u_k + a L_fw u_w,k`` of both components
+    (rows of ``b``)."""
     diag_inv = np.empty(nf)
     b = np.empty((2, nf))
-    for i in range(nf):
+    for i in nb.prange(nf):
         d = 1.0
         acc0 = 0.0
         acc1 = 0.0

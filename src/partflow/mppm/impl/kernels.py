@@ -47,20 +47,18 @@ def bin_particles(positions, lower, cell_size, ncx, ncy):
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"reassoc"})
 def _slice_sums(sorted_positions, values, first, end, ox, oy, re, floor):
-    """``(sum w, sum w u, sum w v)`` over the sorted particles ``first:end`` at offset ``(ox, oy)``
-    from the point (a loop without stores, so its sums run in SIMD lanes reproducibly)."""
+    """``(sum w, sum w f)`` over the sorted particles ``first:end`` at offset ``(ox, oy)`` from the
+    point (a loop without stores, so its sums run in SIMD lanes reproducibly)."""
     wsum = 0.0
-    acc0 = 0.0
-    acc1 = 0.0
+    acc = 0.0
     for s in range(first, end):
         dx = sorted_positions[s, 0] + ox
         dy = sorted_positions[s, 1] + oy
         dist = np.sqrt(dx * dx + dy * dy)
         w = re / max(dist, floor) - 1.0 if dist < re else 0.0
         wsum += w
-        acc0 += w * values[s, 0]
-        acc1 += w * values[s, 1]
-    return wsum, acc0, acc1
+        acc += w * values[s]
+    return wsum, acc
 
 
 @nb.njit(cache=True)
@@ -72,9 +70,10 @@ def _slice_scratch(reach, cells):
 
 @nb.njit(cache=True, parallel=True)
 def weighted_interpolation(points, values, re, cells, out):
-    """``out[m] = sum_p values[p] w_pm / sum_p w_pm`` over the particles within re of ``points[m]``
-    (NaN if there is none). ``cells`` is the cell list of the particles and ``values`` (two
-    components) is in its sorted order."""
+    """``out[m] = sum_p f_p w_pm / sum_p w_pm`` over the particles within re of ``points[m]``
+    (NaN if there is none), for one component: ``cells`` is the cell list of the particles and
+    ``values`` (``(n,)``) is in its sorted order. One component per call, because each face of the
+    pressure mesh needs only its normal velocity."""
     floor = 1e-9 * re
     reach = reach_of(re, cells)
     sorted_positions = cells.sorted_positions
@@ -85,20 +84,13 @@ def weighted_interpolation(points, values, re, cells, out):
             x = points[q, 0]
             y = points[q, 1]
             wsum = 0.0
-            acc0 = 0.0
-            acc1 = 0.0
+            acc = 0.0
             for r in range(candidate_ranges(x, y, reach, cells, ranges, shifts)):
-                w, a0, a1 = _slice_sums(sorted_positions, values, ranges[r, 0], ranges[r, 1], shifts[r, 0] - x,
-                                        shifts[r, 1] - y, re, floor)
+                w, a = _slice_sums(sorted_positions, values, ranges[r, 0], ranges[r, 1], shifts[r, 0] - x,
+                                   shifts[r, 1] - y, re, floor)
                 wsum += w
-                acc0 += a0
-                acc1 += a1
-            if wsum > 0.0:
-                out[q, 0] = acc0 / wsum
-                out[q, 1] = acc1 / wsum
-            else:
-                out[q, 0] = np.nan
-                out[q, 1] = np.nan
+                acc += a
+            out[q] = acc / wsum if wsum > 0.0 else np.nan
 
 
 QUADRATIC_TERMS = 6
