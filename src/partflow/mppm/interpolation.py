@@ -62,7 +62,7 @@ def _checked_cloud(positions: np.ndarray, values: np.ndarray, re: float, lower: 
         raise InvalidArgumentError(f"values has shape {vals.shape}, expected ({pos.shape[0]},) or ({pos.shape[0]}, 2)")
     vals2 = np.c_[vals, np.zeros_like(vals)] if column else vals
     cells = cell_list(pos, radius, Box(tuple(lower), tuple(upper), (False, False)))
-    return radius, cells, vals2[cells.order], column
+    return radius, cells, np.take(vals2, cells.order, axis=0), column
 
 
 def _check_covered(points: np.ndarray, out: np.ndarray, re: float) -> None:
