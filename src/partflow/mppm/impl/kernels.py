@@ -52,8 +52,8 @@ def _slice_sums(sorted_positions, values, first, end, ox, oy, re, floor):
     wsum = 0.0
     acc = 0.0
     for s in range(first, end):
-        dx = sorted_positions[s, 0] + ox
-        dy = sorted_positions[s, 1] + oy
+        dx = sorted_positions[0, s] + ox
+        dy = sorted_positions[1, s] + oy
         dist = np.sqrt(dx * dx + dy * dy)
         w = re / max(dist, floor) - 1.0 if dist < re else 0.0
         wsum += w
@@ -171,8 +171,8 @@ def quadratic_interpolation(points, values, re, cells, out):
             rhs[:] = 0.0
             for r in range(candidate_ranges(x, y, reach, cells, ranges, shifts)):
                 for s in range(ranges[r, 0], ranges[r, 1]):
-                    dx = sorted_positions[s, 0] + shifts[r, 0] - x
-                    dy = sorted_positions[s, 1] + shifts[r, 1] - y
+                    dx = sorted_positions[0, s] + shifts[r, 0] - x
+                    dy = sorted_positions[1, s] + shifts[r, 1] - y
                     dist = np.sqrt(dx * dx + dy * dy)
                     if dist >= re:
                         continue

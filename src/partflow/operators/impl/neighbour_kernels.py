@@ -27,7 +27,8 @@ REACH_ABSOLUTE = 1e-12
 
 #: The cell list of :func:`build_cell_list`. ``order[s]``: particle in sorted slot ``s``;
 #: ``slot[i]``: slot of particle ``i``; cell ``c`` holds slots ``start[c]:start[c+1]``;
-#: ``sorted_positions[s] = positions[order[s]]`` (``(n, 2)``, y = 0 in 1-D); ``lower``,
+#: ``sorted_positions[:, s] = positions[order[s]]`` (``(2, n)``: x then y rows, so the scans load
+#: each coordinate contiguously; y = 0 in 1-D); ``lower``,
 #: ``lengths``, ``periodic`` and ``counts`` (cells per direction) have two entries (1-D: a
 #: single bounded row of length 1); ``slack`` is the absolute widening of the reach.
 CellList = namedtuple("CellList", ["order", "slot", "start", "sorted_positions", "lower", "lengths", "periodic",
@@ -129,12 +130,12 @@ def build_cell_list(positions, lower, lengths, periodic, cells_per_dim):
         cell_index[i] = c
     order, start = counting_sort_by_cell(cell_index, counts[0] * counts[1])
     slot = np.empty(n, dtype=np.int64)
-    sorted_positions = np.empty((n, 2))
+    sorted_positions = np.empty((2, n))
     for s in range(n):
         p = order[s]
         slot[p] = s
-        sorted_positions[s, 0] = positions[p, 0]
-        sorted_positions[s, 1] = positions[p, 1] if d == 2 else 0.0
+        sorted_positions[0, s] = positions[p, 0]
+        sorted_positions[1, s] = positions[p, 1] if d == 2 else 0.0
     return CellList(order, slot, start, sorted_positions, low, length, wrap, counts, REACH_ABSOLUTE * scale)
 
 
@@ -233,8 +234,8 @@ def gather_neighbours(i, positions, re, reach, cells, buffers, store=True):
         for s in range(ranges[r, 0], ranges[r, 1]):
             # Branch-free compaction: always write, advance only for a neighbour (the test is
             # true for about half of the candidates, so a branch would mispredict often).
-            dx = sorted_positions[s, 0] + ox
-            dy = sorted_positions[s, 1] + oy
+            dx = sorted_positions[0, s] + ox
+            dy = sorted_positions[1, s] + oy
             if store:
                 buf_j[count] = order[s]
                 buf_x[count] = dx
