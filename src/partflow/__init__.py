@@ -10,6 +10,11 @@ from partflow.errors import (
     PartflowError,
     SimulationBlowUpError,
 )
+from partflow.kernel_cache import discard_stale_kernel_caches
+
+# Before any kernel compiles (they compile on first call): numba's cache does not see edits to the
+# kernels a cached kernel calls from another file (partflow.kernel_cache).
+discard_stale_kernel_caches()
 
 __version__ = "0.1.0"
 

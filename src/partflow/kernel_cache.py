@@ -1,0 +1,58 @@
+"""Guard against stale numba caches of partflow's kernels.
+
+Numba's on-disk cache (``@njit(cache=True)``) keys a compiled function on the modification time and
+size of its *own* source file. A kernel that inlines or calls a kernel of another file (the operator
+kernels call :func:`partflow.operators.impl.neighbour_kernels.gather_neighbours`, for instance) is
+not recompiled when only that other file changes: it keeps running the old callee. After a
+``git checkout`` of another revision or an edit of one ``impl/`` file this silently gives wrong
+results, or a confusing error far from the edit.
+
+:func:`discard_stale_kernel_caches` runs when :mod:`partflow` is imported: it hashes the sources of
+all ``impl/`` packages together and, where the hash differs from the one recorded beside a cache,
+deletes that ``__pycache__``'s numba files (``*.nbi``, ``*.nbc``), so every kernel compiles afresh
+once. Caches that numba keeps elsewhere (``NUMBA_CACHE_DIR``, or a user cache directory when the
+package directory is read-only, as in a wheel installed for all users, whose files all change
+together on an upgrade) are left alone.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+STAMP_NAME = "partflow-kernels.sha256"
+NUMBA_SUFFIXES = (".nbi", ".nbc")
+
+
+def kernel_source_digest(root: Path) -> str:
+    """SHA-256 over the relative paths and contents of every ``impl/*.py`` file under ``root``."""
+    digest = hashlib.sha256()
+    for path in sorted(root.glob("**/impl/*.py")):
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def discard_stale_kernel_caches(root: Path | None = None) -> list[Path]:
+    """Delete the numba cache files of each ``impl/__pycache__`` under ``root`` (default: the
+    partflow package) whose recorded source digest is missing or differs; return the files deleted.
+
+    Directories that cannot be written are skipped (numba does not cache there either)."""
+    package = Path(__file__).parent if root is None else Path(root)
+    current = kernel_source_digest(package)
+    deleted: list[Path] = []
+    for impl in sorted({path.parent for path in package.glob("**/impl/*.py")}):
+        cache = impl / "__pycache__"
+        stamp = cache / STAMP_NAME
+        try:
+            cache.mkdir(exist_ok=True)
+            if stamp.is_file() and stamp.read_text().strip() == current:
+                continue
+            stale = [path for path in cache.iterdir() if path.suffix in NUMBA_SUFFIXES]
+            for path in stale:
+                path.unlink(missing_ok=True)
+            deleted.extend(stale)
+            stamp.write_text(current + "\n")
+        except OSError:
+            continue
+    return deleted
