@@ -10,14 +10,18 @@ nox.options.reuse_existing_virtualenvs = True
 PYTHON = "3.11"
 
 
-def _environment() -> dict[str, str]:
+def _environment(wait_policy: str | None = "PASSIVE") -> dict[str, str]:
+    """Thread settings of a session: numba threads = the cores we may use (or NUMBA_NUM_THREADS), one
+    BLAS thread (OpenBLAS threads contend with numba's pool on small vectors), and the OpenMP wait
+    policy of numba's workers: the environment's, else ``wait_policy`` (None: libgomp's default,
+    spin for a while and then sleep)."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    # One BLAS thread: OpenBLAS threads contend with numba's pool on small vectors. A passive OpenMP
-    # wait policy: spinning idle workers of numba's omp layer slowed 2-thread MPPM steps 3-4x on the
-    # shared 2-core machine (94-144 ms against 33 ms per 128^2 cavity step, benchmarks/conftest.py).
-    return {"NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS", str(cores)), "MPLBACKEND": "Agg",
-            "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS", "1"),
-            "OMP_WAIT_POLICY": os.environ.get("OMP_WAIT_POLICY", "PASSIVE")}
+    env = {"NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS", str(cores)), "MPLBACKEND": "Agg",
+           "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS", "1")}
+    policy = os.environ.get("OMP_WAIT_POLICY", wait_policy)
+    if policy is not None:
+        env["OMP_WAIT_POLICY"] = policy
+    return env
 
 
 @nox.session(python=PYTHON)
@@ -36,13 +40,23 @@ def verify(session: nox.Session) -> None:
 
 @nox.session(python=PYTHON)
 def benchmarks(session: nox.Session) -> None:
-    """pytest-benchmark suite; writes reports/benchmarks.md."""
+    """pytest-benchmark suite; writes reports/benchmarks.md.
+
+    The suite runs with libgomp's default wait policy (what ``partflow run`` gets), then the MPPM full
+    steps once more with sleeping workers (``OMP_WAIT_POLICY=PASSIVE``, what the tests and verify
+    sessions use, the safer choice when other jobs share the cores); the report shows both."""
     session.install("-e", ".[test]")
     os.makedirs("reports", exist_ok=True)
     targets = session.posargs or ["benchmarks"]
-    session.run("pytest", *targets, "-q", "--benchmark-json=reports/benchmarks.json",
-                "--benchmark-columns=median,min,max,rounds", env=_environment())
-    session.run("python", "benchmarks/report.py", "reports/benchmarks.json", "reports/benchmarks.md")
+    columns = "--benchmark-columns=median,min,max,rounds"
+    session.run("pytest", *targets, "-q", "--benchmark-json=reports/benchmarks.json", columns,
+                env=_environment(wait_policy=None))
+    extra = []
+    if "OMP_WAIT_POLICY" not in os.environ and not session.posargs:
+        session.run("pytest", "benchmarks/test_mppm_benchmarks.py", "-q", "-k", "full_step",
+                    "--benchmark-json=reports/benchmarks_passive.json", columns, env=_environment())
+        extra.append("reports/benchmarks_passive.json")
+    session.run("python", "benchmarks/report.py", "reports/benchmarks.json", "reports/benchmarks.md", *extra)
 
 
 @nox.session(python=PYTHON)

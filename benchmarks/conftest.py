@@ -1,24 +1,21 @@
 """Benchmark fixtures: thread-count control and particle clouds cached per size.
 
-numba's OpenMP threading layer keeps idle workers spinning between parallel regions by default;
-on a machine whose cores are shared with other jobs the spinning worker competes with the main
-thread's serial work, and a 2-thread MPPM step measured 2-3x slower than a 1-thread one. The
-suite therefore asks for sleeping workers (``OMP_WAIT_POLICY=PASSIVE``) unless the environment
-already sets a policy; every threaded benchmark records the policy in its ``extra_info``.
+numba's OpenMP threading layer (libgomp) lets idle workers spin for a while between parallel regions
+before they sleep, unless ``OMP_WAIT_POLICY`` says otherwise. The suite runs with whatever the
+environment sets (``nox -s benchmarks`` runs it with libgomp's default, then the full steps once more
+with ``PASSIVE``, sleeping workers, the better choice when other jobs share the cores); every threaded
+benchmark records the policy in its ``extra_info`` ("default" when unset).
 """
 
 import os
+from functools import lru_cache
 
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # read by libgomp when numba first loads it
+import numba
+import numpy as np
+import pytest
 
-from functools import lru_cache  # noqa: E402
-
-import numba  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from partflow.arrangements import perturbed_lattice  # noqa: E402
-from partflow.operators import Box  # noqa: E402
+from partflow.arrangements import perturbed_lattice
+from partflow.operators import Box
 
 #: Particle counts of the operator benchmarks (1e4, 1e5, 1e6 particles: n_C^2 with n_C = 100, 316, 1000).
 SIDES = (100, 316, 1000)
@@ -40,6 +37,6 @@ def threads(request, benchmark):
         pytest.skip(f"only {numba.config.NUMBA_NUM_THREADS} numba thread(s) available")
     previous = numba.get_num_threads()
     numba.set_num_threads(wanted)
-    benchmark.extra_info["omp_wait_policy"] = os.environ.get("OMP_WAIT_POLICY", "")
+    benchmark.extra_info["omp_wait_policy"] = os.environ.get("OMP_WAIT_POLICY") or "default"
     yield wanted
     numba.set_num_threads(previous)

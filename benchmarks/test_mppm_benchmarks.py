@@ -31,7 +31,7 @@ def evolved(request):
 def test_full_step(benchmark, evolved, threads):
     stepper, state = evolved
     benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
-    benchmark.pedantic(stepper.advance, args=(state,), rounds=10, iterations=1, warmup_rounds=1)
+    benchmark.pedantic(stepper.advance, args=(state,), rounds=30, iterations=1, warmup_rounds=3)
 
 
 def test_diffusion_operator(benchmark, evolved, threads):
@@ -117,4 +117,4 @@ def test_step_full_step(benchmark, evolved_step, threads):
     """One MPPM step of the backward-facing step (inflow injection, outlet removal, blocked-cell pressure mesh)."""
     stepper, state = evolved_step
     benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, case="step n_h 34")
-    benchmark.pedantic(stepper.advance, args=(state,), rounds=5, iterations=1, warmup_rounds=1)
+    benchmark.pedantic(stepper.advance, args=(state,), rounds=10, iterations=1, warmup_rounds=1)
