@@ -18,7 +18,7 @@ def _environment(wait_policy: str | None = "PASSIVE") -> dict[str, str]:
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     env = {"NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS", str(cores)), "MPLBACKEND": "Agg",
            "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS", "1")}
-    policy = os.environ.get("OMP_WAIT_POLICY", wait_policy)
+    policy = os.environ.get("OMP_WAIT_POLICY") or wait_policy
     if policy is not None:
         env["OMP_WAIT_POLICY"] = policy
     return env
@@ -52,7 +52,7 @@ def benchmarks(session: nox.Session) -> None:
     session.run("pytest", *targets, "-q", "--benchmark-json=reports/benchmarks.json", columns,
                 env=_environment(wait_policy=None))
     extra = []
-    if "OMP_WAIT_POLICY" not in os.environ and not session.posargs:
+    if not os.environ.get("OMP_WAIT_POLICY") and not session.posargs:
         session.run("pytest", "benchmarks/test_mppm_benchmarks.py", "-q", "-k", "full_step",
                     "--benchmark-json=reports/benchmarks_passive.json", columns, env=_environment())
         extra.append("reports/benchmarks_passive.json")

@@ -3,10 +3,12 @@
 Run: ``pytest benchmarks/test_mppm_benchmarks.py --benchmark-only``. Each benchmark evolves the 128^2
 cavity (Re 1000, 1 particle per cell, re = 3.1 h_p, about 30 neighbours) for 40 steps from rest first
 so the cloud is no longer a lattice, then times one piece of a step. ``extra_info`` carries the
-particle count, so particle-steps per second = particles / mean time. The full step and its parts
+particle count, so particle-steps per second = particles / median time. The full step and its parts
 (Laplacian assembly, semi-implicit solve, face interpolation, particle management) run with 1 and 2
 numba threads (the ``threads`` fixture); ``benchmarks/report.py`` sets the parts beside the step.
 """
+
+import copy
 
 import numpy as np
 import pytest
@@ -29,7 +31,9 @@ def evolved(request):
 
 
 def test_full_step(benchmark, evolved, threads):
-    stepper, state = evolved
+    """One step, 30 rounds after 3 warm-up rounds, on a copy of the evolved state (the part
+    benchmarks below then see the cloud at 40 steps, as the particle counts say)."""
+    stepper, state = evolved[0], copy.deepcopy(evolved[1])
     benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
     benchmark.pedantic(stepper.advance, args=(state,), rounds=30, iterations=1, warmup_rounds=3)
 
@@ -115,6 +119,6 @@ def evolved_step(request):
 
 def test_step_full_step(benchmark, evolved_step, threads):
     """One MPPM step of the backward-facing step (inflow injection, outlet removal, blocked-cell pressure mesh)."""
-    stepper, state = evolved_step
+    stepper, state = evolved_step[0], copy.deepcopy(evolved_step[1])
     benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, case="step n_h 34")
     benchmark.pedantic(stepper.advance, args=(state,), rounds=10, iterations=1, warmup_rounds=1)

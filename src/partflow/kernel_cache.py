@@ -10,14 +10,20 @@ results, or a confusing error far from the edit.
 :func:`discard_stale_kernel_caches` runs when :mod:`partflow` is imported: it hashes the sources of
 all ``impl/`` packages together and, where the hash differs from the one recorded beside a cache,
 deletes that ``__pycache__``'s numba files (``*.nbi``, ``*.nbc``), so every kernel compiles afresh
-once. Caches that numba keeps elsewhere (``NUMBA_CACHE_DIR``, or a user cache directory when the
-package directory is read-only, as in a wheel installed for all users, whose files all change
-together on an upgrade) are left alone.
+once. A cache directory named by ``NUMBA_CACHE_DIR`` is treated the same way (numba keeps the files
+of a source directory ``D`` in ``$NUMBA_CACHE_DIR/<name of D>_<sha1 of D>``). Numba's user-wide
+cache, used when the package directory is read-only (a wheel installed for all users, whose files
+all change together on an upgrade), is left alone.
+
+One gap remains: a process that imported partflow before an edit keeps the old kernels in memory,
+and a kernel it compiles for the first time after a newer process recorded the new digest is saved
+under the new digest. Do not edit ``impl/`` sources while a long run compiles new signatures.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
 from pathlib import Path
 
 STAMP_NAME = "partflow-kernels.sha256"
@@ -33,8 +39,19 @@ def kernel_source_digest(root: Path) -> str:
     return digest.hexdigest()
 
 
+def _cache_directories(impl: Path) -> list[Path]:
+    """Where numba caches the kernels of the source directory ``impl``: its ``__pycache__`` and, with
+    ``NUMBA_CACHE_DIR`` set, the directory numba derives from the source path there."""
+    directories = [impl / "__pycache__"]
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    if user:
+        source = str(impl.resolve())
+        directories.append(Path(user) / f"{impl.name}_{hashlib.sha1(source.encode()).hexdigest()}")
+    return directories
+
+
 def discard_stale_kernel_caches(root: Path | None = None) -> list[Path]:
-    """Delete the numba cache files of each ``impl/__pycache__`` under ``root`` (default: the
+    """Delete the numba cache files of each ``impl/`` cache directory under ``root`` (default: the
     partflow package) whose recorded source digest is missing or differs; return the files deleted.
 
     Directories that cannot be written are skipped (numba does not cache there either)."""
@@ -42,17 +59,19 @@ def discard_stale_kernel_caches(root: Path | None = None) -> list[Path]:
     current = kernel_source_digest(package)
     deleted: list[Path] = []
     for impl in sorted({path.parent for path in package.glob("**/impl/*.py")}):
-        cache = impl / "__pycache__"
-        stamp = cache / STAMP_NAME
-        try:
-            cache.mkdir(exist_ok=True)
-            if stamp.is_file() and stamp.read_text().strip() == current:
+        for cache in _cache_directories(impl):
+            stamp = cache / STAMP_NAME
+            try:
+                if stamp.is_file() and stamp.read_text().strip() == current:
+                    continue
+                cache.mkdir(parents=True, exist_ok=True)
+                stale = [path for path in cache.iterdir() if path.suffix in NUMBA_SUFFIXES]
+                for path in stale:
+                    path.unlink(missing_ok=True)
+                deleted.extend(stale)
+                partial = cache / f"{STAMP_NAME}.{os.getpid()}.tmp"
+                partial.write_text(current + "\n")
+                os.replace(partial, stamp)  # atomic: a concurrent import never reads half a digest
+            except OSError:
                 continue
-            stale = [path for path in cache.iterdir() if path.suffix in NUMBA_SUFFIXES]
-            for path in stale:
-                path.unlink(missing_ok=True)
-            deleted.extend(stale)
-            stamp.write_text(current + "\n")
-        except OSError:
-            continue
     return deleted

@@ -2,7 +2,14 @@
 
 from pathlib import Path
 
+import pytest
+
 from partflow.kernel_cache import STAMP_NAME, discard_stale_kernel_caches, kernel_source_digest
+
+
+@pytest.fixture(autouse=True)
+def _no_user_cache_dir(monkeypatch):
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
 
 
 def _tree(root: Path) -> tuple[Path, Path]:
@@ -45,3 +52,18 @@ def test_impl_packages_without_a_cache_get_their_stamp(tmp_path):
     (tmp_path / "c/impl/k.py").write_text("y = 0\n")
     assert discard_stale_kernel_caches(tmp_path) == []
     assert (tmp_path / "c/impl/__pycache__" / STAMP_NAME).is_file()
+
+
+def test_a_numba_cache_dir_is_cleared_under_numba_s_own_name_for_the_sources(tmp_path, monkeypatch):
+    from numba.core.caching import _CacheLocator
+
+    cached, _ = _tree(tmp_path / "src")
+    user = tmp_path / "numba-cache"
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(user))
+    source = tmp_path / "src/a/impl/kernels.py"
+    elsewhere = user / _CacheLocator.get_suitable_cache_subpath(str(source)) / "kernels.f-1.py311.nbi"
+    elsewhere.parent.mkdir(parents=True)
+    elsewhere.write_bytes(b"index")
+    assert elsewhere in discard_stale_kernel_caches(tmp_path / "src")
+    assert not elsewhere.exists()
+    assert (elsewhere.parent / STAMP_NAME).read_text().strip() == kernel_source_digest(tmp_path / "src")

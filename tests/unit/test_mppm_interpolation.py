@@ -75,6 +75,18 @@ def test_face_velocities_refuse_a_hole_larger_than_re():
     positions = np.array([[0.1, 0.1], [0.2, 0.1], [0.1, 0.2]])
     with pytest.raises(InvalidArgumentError, match="no particle within re"):
         face_velocities(mesh, positions, np.zeros((3, 2)), 0.2, np.zeros((5, 4)), np.zeros((4, 5)))
+    with pytest.raises(InvalidArgumentError, match=r"values has shape \(3,\), expected \(3, 2\)"):
+        face_velocities(mesh, positions, np.zeros(3), 0.9, np.zeros((5, 4)), np.zeros((4, 5)))
+
+
+def test_one_component_values_equal_the_first_of_two():
+    rng = np.random.default_rng(8)
+    positions, points = rng.random((400, 2)), rng.uniform(0.1, 0.9, (30, 2))
+    values = rng.standard_normal(400)
+    for method in ("weighted", "quadratic"):
+        single = interpolate_to_points(points, positions, values, 0.15, (0, 0), (1, 1), method)
+        pair = interpolate_to_points(points, positions, np.c_[values, 2 * values], 0.15, (0, 0), (1, 1), method)
+        assert single.shape == (30,) and np.array_equal(single, pair[:, 0])
 
 
 def test_bilinear_gradient_exact_for_bilinear_pressure_inside():

@@ -143,6 +143,7 @@ def test_implicit_diffusion_matches_a_direct_solve():
     assert np.array_equal(again, out)
 
 
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
 def test_implicit_diffusion_does_not_depend_on_the_thread_count():
     """The components run on their own threads and the mat-vec rows in parallel, but every sum keeps
     its order, so one thread and two give the same bits."""
@@ -151,7 +152,7 @@ def test_implicit_diffusion_does_not_depend_on_the_thread_count():
     results = []
     threads = numba.get_num_threads()
     try:
-        for count in sorted({1, threads}):
+        for count in (1, 2):
             numba.set_num_threads(count)
             out = values[:nf].copy()
             implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, 0.01, 1e-10, 500, out)
@@ -159,6 +160,18 @@ def test_implicit_diffusion_does_not_depend_on_the_thread_count():
     finally:
         numba.set_num_threads(threads)
     assert all(np.array_equal(results[0], other) for other in results[1:])
+
+
+def test_bicgstab_breakdown_returns_minus_one_at_once():
+    """(I - L) with L = [[0, -1], [1, 2]]: Jacobi scaling diag(1, -1) makes r_hat . A M^-1 r = 0 in
+    the first iteration for r = (1, 1); the solve reports failure and leaves the guess as it was."""
+    indptr = np.array([0, 2, 4])
+    indices = np.array([0, 1, 1, 0], dtype=np.int32)
+    data = np.array([0.0, -1.0, 2.0, 1.0])
+    values = np.array([[1.0, 0.0], [1.0, 0.0]])
+    out = np.zeros((2, 2))
+    assert implicit_diffusion(indptr, indices, data, 2, values, 1.0, 1e-10, 500, out) == -1
+    assert np.array_equal(out, np.zeros((2, 2)))
 
 
 def test_lockstep_components_stop_on_their_own():

@@ -30,16 +30,29 @@ from partflow.operators.neighbours import cell_list
 from partflow.validation import check_choice, check_finite_array, check_real
 
 
-def _weighted_components(points: np.ndarray, values: np.ndarray, re: float, cells: CellList,
-                         out: np.ndarray) -> None:
-    """Both components of ``values`` (``(n, 2)``, sorted as ``cells``) by the seed's weighted average."""
+def _weighted_columns(points: np.ndarray, values: np.ndarray, re: float, cells: CellList,
+                      out: np.ndarray) -> None:
+    """Each column of ``values`` (``(n, k)``, sorted as ``cells``) by the seed's weighted average into
+    ``out[:, k]`` (one kernel call per column)."""
     column = np.empty(points.shape[0])
-    for k in range(2):
+    for k in range(values.shape[1]):
         weighted_interpolation(points, np.ascontiguousarray(values[:, k]), re, cells, column)
         out[:, k] = column
 
 
-INTERPOLATIONS = {"weighted": _weighted_components, "quadratic": quadratic_interpolation}
+def _quadratic_columns(points: np.ndarray, values: np.ndarray, re: float, cells: CellList,
+                       out: np.ndarray) -> None:
+    """The weighted least-squares quadratic of ``values`` (``(n, 1)`` or ``(n, 2)``, sorted as ``cells``):
+    the kernel fits two columns with one moment matrix (a single column is padded with zeros)."""
+    if values.shape[1] == 2:
+        quadratic_interpolation(points, values, re, cells, out)
+        return
+    both = np.empty((points.shape[0], 2))
+    quadratic_interpolation(points, np.c_[values, np.zeros_like(values)], re, cells, both)
+    out[:, 0] = both[:, 0]
+
+
+INTERPOLATIONS = {"weighted": _weighted_columns, "quadratic": _quadratic_columns}
 
 
 def cell_grid(lower: tuple[float, float], upper: tuple[float, float],
@@ -52,24 +65,24 @@ def cell_grid(lower: tuple[float, float], upper: tuple[float, float],
 
 
 def _checked_cloud(positions: np.ndarray, values: np.ndarray, re: float, lower: tuple[float, float],
-                   upper: tuple[float, float]) -> tuple[float, CellList, np.ndarray, bool]:
-    """``(re, cell list of the particles, values as (n, 2) in its sorted order, values were 1-D)``."""
-    radius = check_real("re", re, low=0.0, low_open=True)
+                   upper: tuple[float, float], pairs: bool = False) -> tuple[CellList, np.ndarray]:
+    """``(cell list of the particles, values as (n, k) in its sorted order)``; ``values`` of shape
+    ``(n,)`` (k = 1, unless ``pairs``) or ``(n, 2)``."""
     pos = check_finite_array("positions", positions, ndim=2, shape=(None, 2))
     vals = check_finite_array("values", values)
-    column = vals.ndim == 1
-    if vals.shape[0] != pos.shape[0] or vals.ndim > 2 or (vals.ndim == 2 and vals.shape[1] != 2):
-        raise InvalidArgumentError(f"values has shape {vals.shape}, expected ({pos.shape[0]},) or ({pos.shape[0]}, 2)")
-    vals2 = np.c_[vals, np.zeros_like(vals)] if column else vals
-    cells = cell_list(pos, radius, Box(tuple(lower), tuple(upper), (False, False)))
-    return radius, cells, np.take(vals2, cells.order, axis=0), column
+    if vals.shape[0] != pos.shape[0] or vals.ndim > 2 or (vals.ndim == 2 and vals.shape[1] != 2) or (
+            pairs and vals.ndim != 2):
+        wanted = f"({pos.shape[0]}, 2)" if pairs else f"({pos.shape[0]},) or ({pos.shape[0]}, 2)"
+        raise InvalidArgumentError(f"values has shape {vals.shape}, expected {wanted}")
+    cells = cell_list(pos, re, Box(tuple(lower), tuple(upper), (False, False)))
+    return cells, np.take(vals.reshape(vals.shape[0], -1), cells.order, axis=0)
 
 
 def _check_covered(points: np.ndarray, out: np.ndarray, re: float) -> None:
-    """A NaN in ``out`` marks a point without particles within ``re``."""
+    """A NaN in ``out`` (one value per point) marks a point without particles within ``re``."""
     missing = np.isnan(out)
     if missing.any():
-        bad = int(np.flatnonzero(missing.reshape(out.shape[0], -1).any(axis=1))[0])
+        bad = int(np.flatnonzero(missing)[0])
         raise InvalidArgumentError(f"point {tuple(points[bad])} has no particle within re = {re:g}; "
                                    "the cloud has a hole larger than the influence radius")
 
@@ -85,12 +98,13 @@ def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.
     Raises :class:`InvalidArgumentError` if a point has no particle within ``re``.
     """
     kernel = INTERPOLATIONS[check_choice("method", method, tuple(INTERPOLATIONS))]
+    radius = check_real("re", re, low=0.0, low_open=True)
     pts = check_finite_array("points", points, ndim=2, shape=(None, 2))
-    radius, cells, sorted_values, column = _checked_cloud(positions, values, re, lower, upper)
-    out = np.empty((pts.shape[0], 2))
+    cells, sorted_values = _checked_cloud(positions, values, radius, lower, upper)
+    out = np.empty((pts.shape[0], sorted_values.shape[1]))
     kernel(pts, sorted_values, radius, cells, out)
     _check_covered(pts, out[:, 0], radius)
-    return out[:, 0] if column else out
+    return out[:, 0] if np.ndim(values) == 1 else out
 
 
 def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.ndarray, re: float,
@@ -102,18 +116,19 @@ def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.nd
     ``closed_u`` (``(nx+1, ny)``) and ``closed_v`` (``(nx, ny+1)``) hold the wall velocity normal to
     each closed face (their entries on open faces are ignored).
     """
-    check_choice("method", method, tuple(INTERPOLATIONS))
+    kernel = INTERPOLATIONS[check_choice("method", method, tuple(INTERPOLATIONS))]
+    radius = check_real("re", re, low=0.0, low_open=True)
     points, open_x, open_y = mesh.open_face_points
     count_x = int(open_x.sum())
-    radius, cells, sorted_values, _ = _checked_cloud(positions, velocities, re, mesh.lower, mesh.upper)
+    cells, sorted_values = _checked_cloud(positions, velocities, radius, mesh.lower, mesh.upper, pairs=True)
     normal = np.empty(points.shape[0])
-    if method == "weighted":
+    if kernel is _weighted_columns:  # one component per face: u at x-faces, v at y-faces
         for k, part in enumerate((slice(0, count_x), slice(count_x, None))):
             weighted_interpolation(points[part], np.ascontiguousarray(sorted_values[:, k]), radius, cells,
                                    normal[part])
     else:
         both = np.empty((points.shape[0], 2))
-        quadratic_interpolation(points, sorted_values, radius, cells, both)
+        kernel(points, sorted_values, radius, cells, both)
         normal[:count_x], normal[count_x:] = both[:count_x, 0], both[count_x:, 1]
     _check_covered(points, normal, radius)
     u_face = np.array(closed_u, dtype=float, copy=True)

@@ -213,8 +213,8 @@ class Stepper:
             explicit_diffusion(*csr, nf, values, a, out)
             return out
         if implicit_diffusion(*csr, nf, values, a, self.settings.solver_tolerance, 500, out) < 0:
-            raise SimulationBlowUpError(f"semi-implicit diffusion did not converge in 500 BiCGSTAB iterations "
-                                        f"at step {step}, t = {time:.6g}", step=step, time=time)
+            raise SimulationBlowUpError(f"semi-implicit diffusion failed at step {step}, t = {time:.6g}: BiCGSTAB "
+                                        "broke down or did not converge in 500 iterations", step=step, time=time)
         return out
 
     def sample(self, points: np.ndarray, positions: np.ndarray, velocities: np.ndarray,

@@ -98,7 +98,7 @@ def _start(k, b, r, rtol, tol, rho_new, active, iterations):
 @nb.njit(cache=True)
 def _direction(k, diag_inv, r, p, v, y, rho, rho_new, alpha, omega, active, iterations):
     """Component ``k``: the search direction ``p = r + beta (p - omega v)`` and ``y = M^-1 p``."""
-    if active[k] and rho_new[k] == 0.0:
+    if active[k] and not (rho_new[k] != 0.0 and np.isfinite(rho_new[k])):
         active[k] = False
         iterations[k] = -1
     if not active[k]:
@@ -114,7 +114,12 @@ def _half_step(k, it, diag_inv, r_hat, r, v, x, y, z, tol, rho_new, alpha, activ
     """Component ``k``: ``x += alpha y``, ``r -= alpha v`` (``v = A y``); stop or ``z = M^-1 r``."""
     if not active[k]:
         return
-    alpha[k] = rho_new[k] / _dot(r_hat[k], v[k])
+    denominator = _dot(r_hat[k], v[k])
+    if denominator == 0.0 or not np.isfinite(denominator):  # breakdown (or a non-finite operator)
+        active[k] = False
+        iterations[k] = -1
+        return
+    alpha[k] = rho_new[k] / denominator
     rr = 0.0
     for i in range(r.shape[1]):
         x[k, i] += alpha[k] * y[k, i]
@@ -232,7 +237,8 @@ def implicit_diffusion(indptr, indices, data, nf, values, a, rtol, maxiter, out)
     solve ``(I - a L_ff) u* = u + a L_fw u_w`` for both components (``out`` holds the initial
     guess u and receives u*) by BiCGSTAB to the relative residual ``rtol``.
 
-    Returns the larger iteration count of the two components (-1 if one did not converge).
+    Returns the larger iteration count of the two components (-1 if one broke down, a zero or
+    non-finite ``r_hat . v`` or ``rho``, or did not converge).
     """
     diag_inv, b = _setup(indptr, indices, data, nf, values, a)
     x = np.ascontiguousarray(out.T)
