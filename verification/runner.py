@@ -13,7 +13,6 @@ import json
 import os
 import pkgutil
 import platform
-import subprocess
 import sys
 import time
 import traceback
@@ -24,6 +23,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 import verification.studies
+from partflow import provenance
 from verification.framework import STUDIES, Check, StudyContext, StudyResult
 
 REPORT_TITLES = {
@@ -50,17 +50,9 @@ def load_studies() -> list[str]:
 
 
 def git_revision() -> str:
-    root = Path(__file__).resolve().parent.parent
-    try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True,
-                             text=True, check=True).stdout.strip()
-        # Changes under reports/ are this run's own output, not local changes to the code.
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
-                                ":(exclude)reports"], cwd=root, capture_output=True, text=True,
-                               check=True).stdout.strip()
-        return rev + ("+local changes" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+    """Revision of the whole checkout; changes under reports/ are this run's own output, not local
+    changes to the code."""
+    return provenance.git_revision(Path(__file__).resolve().parent.parent, exclude=("reports",))
 
 
 def machine_description() -> dict[str, str]:

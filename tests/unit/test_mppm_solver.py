@@ -8,7 +8,7 @@ import pytest
 
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.mppm.cavity import CavityCase, setup
-from partflow.mppm.controller import run, run_resumable, settings_from_meta
+from partflow.mppm.controller import describe_provenance, load_state, run, run_resumable, settings_from_meta
 from partflow.mppm.solver import Settings
 
 
@@ -94,6 +94,32 @@ def test_a_longer_run_continues_from_the_checkpoint_of_a_shorter_one(tmp_path):
     assert again.step == continued.step  # its own checkpoint wins over the start
     copied = run_resumable(*small(), case, 0.2, tmp_path / "copy", start=tmp_path / "short" / "checkpoint.npz")
     assert copied.step == short.step and (tmp_path / "copy" / "checkpoint.npz").exists()
+
+
+def test_checkpoints_record_which_code_computed_each_stretch_of_steps(tmp_path, monkeypatch):
+    import partflow.mppm.controller as controller
+
+    case = {"reynolds": 100.0, "cells": 8}
+    code = {"partflow": "0.1.0", "revision": "aaaaaaa", "solver": "111111111111"}
+    monkeypatch.setattr(controller, "code_provenance", lambda: code)
+    short = run_resumable(*small(), case, 0.2, tmp_path / "run", checkpoint_every=1000)
+    assert short.provenance == [{**code, "from_step": 0, "from_time": 0.0, "to_step": short.step,
+                                 "to_time": short.time}]
+    resumed = run_resumable(*small(), case, 0.3, tmp_path / "run", checkpoint_every=1000)
+    assert len(resumed.provenance) == 1 and resumed.provenance[0]["to_step"] == resumed.step  # same code: one stretch
+    newer = {**code, "revision": "bbbbbbb+local changes"}
+    monkeypatch.setattr(controller, "code_provenance", lambda: newer)
+    later = run_resumable(*small(), case, 0.4, tmp_path / "run", checkpoint_every=1000)
+    first, second = later.provenance
+    assert (first["to_step"], second["from_step"], second["to_step"]) == (resumed.step, resumed.step, later.step)
+    assert second["revision"] == "bbbbbbb+local changes"
+    loaded, _ = load_state(tmp_path / "run" / "checkpoint.npz")
+    assert loaded.provenance == later.provenance
+    text = describe_provenance(later)
+    assert text.startswith(f"steps 0-{resumed.step} (t = 0-0.3): partflow 0.1.0, revision aaaaaaa")
+    assert f"steps {resumed.step}-{later.step}" in text and "bbbbbbb+local changes" in text
+    loaded.provenance = loaded.provenance[1:]  # as if the first stretch predates provenance
+    assert describe_provenance(loaded).startswith(f"steps 0-{resumed.step}: not recorded; ")
 
 
 def test_a_continued_run_that_blows_up_names_the_start_checkpoint(tmp_path):

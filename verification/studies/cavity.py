@@ -65,7 +65,7 @@ from verification.studies.cavity_common import (  # noqa: E402
     run_root,
     self_convergence,
 )
-from verification.studies.common import plot_history  # noqa: E402
+from verification.studies.common import plot_history, provenance_note  # noqa: E402
 
 
 @register("cavity_fv", report="cavity")
@@ -133,7 +133,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
     """MPPM with PS and SD against Ghia, beside FV on the same mesh; mesh refinement of the deviations."""
     reynolds, meshes, t_end = mppm_plan(ctx)
     root = run_root(ctx)
-    rows, checks, parts = [], [], []
+    rows, checks, parts, runs = [], [], [], {}
     for re in ctx.cases(reynolds, "cavity MPPM"):
         samples: dict[str, dict[int, np.ndarray]] = {"ps": {}, "sd": {}}
         histories, curves = {}, {}
@@ -146,6 +146,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                          "t reached": fv.time, "note": "steady" if fv.steady else "t = 100"})
             for method in ("ps", "sd"):
                 stepper, state, note = mppm_run(root, re, method, n, t_end)
+                runs[f"{method.upper()} Re {re} {n}^2"] = state
                 row = mppm_row(stepper, state, re)
                 rows.append({"Re": re, "method": method.upper(), "mesh": f"{n}^2",
                              **{k: row[k] for k in ("max|u-uG|", "rms|u-uG|", "max|v-vG|", "rms|v-vG|",
@@ -201,6 +202,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
             parts.append(f"Observed order of the max deviation from Ghia (Re {re}): {'; '.join(orders)}. "
                          f"Self-convergence: {'; '.join(self_orders)}.\n")
         parts.append(marks_note(re) + "\n")
+    parts.append(provenance_note(runs))
     markdown = (f"Set-up: {SETUP_MPPM}; end time t = {t_end:g}; meshes {', '.join(f'{n}^2' for n in meshes)}. "
                 f"{SAMPLING_NOTE}; FV from the {SETUP_FV}.\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4f}')}\n\n" + "\n".join(parts))

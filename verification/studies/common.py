@@ -16,7 +16,7 @@ from partflow.convergence import observed_order, pairwise_orders  # noqa: E402
 from partflow.errors import SimulationBlowUpError  # noqa: E402
 from partflow.fv.mac import MACResult  # noqa: E402
 from partflow.io import load_checkpoint, save_checkpoint  # noqa: E402
-from partflow.mppm.controller import load_state  # noqa: E402
+from partflow.mppm.controller import describe_provenance, load_state  # noqa: E402
 from partflow.mppm.solver import State, Stepper  # noqa: E402
 
 
@@ -101,6 +101,17 @@ def run_or_last_checkpoint(run: Callable[[], tuple[Stepper, State]], setup: Call
             state, _ = load_state(error.checkpoint)
         return stepper, state, (f"blew up at step {error.step}, t = {error.time:.4g} "
                                 f"(last checkpoint t = {state.time:.4g})")
+
+
+def provenance_note(runs: dict[str, State]) -> str:
+    """A paragraph naming the code that computed each MPPM run (from its checkpoint; runs reloaded
+    from earlier sessions may predate this report's revision), runs with the same code grouped."""
+    groups: dict[str, list[str]] = {}
+    for label, state in runs.items():
+        groups.setdefault(describe_provenance(state, steps=False), []).append(label)
+    text = "; ".join(f"{', '.join(labels)}: {code}" for code, labels in groups.items())
+    return ("Code that computed the MPPM runs (recorded in their checkpoints; 'not recorded' for steps written "
+            f"before checkpoints kept it): {text}.\n")
 
 
 MAC_FIELDS = ("u_face", "v_face", "pressure")

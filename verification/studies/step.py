@@ -22,7 +22,7 @@ import pandas as pd
 
 from partflow.mppm.solver import HISTORY_COLUMNS
 from verification.framework import Check, StudyContext, StudyResult, markdown_table, read_reference, register
-from verification.studies.common import plot_history, save_figure
+from verification.studies.common import plot_history, provenance_note, save_figure
 from verification.studies.step_common import (
     DOWNSTREAM,
     SETUP_FV,
@@ -156,7 +156,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
     reynolds = (100, 389) if ctx.full else (100,)
     t_end = START_TIME if ctx.full else 30.0
     root = run_root(ctx)
-    rows, checks, parts, cpu = [], [], [], []
+    rows, checks, parts, cpu, runs = [], [], [], [], {}
     for re in ctx.cases(reynolds, "step MPPM"):
         histories = {}
         values: dict[tuple[str, int], float] = {}
@@ -165,6 +165,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
             for method in plan[n]:
                 seed_end = mppm_run(root, re, method, n, t_end)
                 stepper, state, note = mppm_run(root, re, method, n, end)
+                runs[f"{method.upper()} Re {re} n_h {n} to t = {state.time:.4g}"] = state
                 sep = mppm_separation(stepper, state, n)
                 face = mppm_face_separation(stepper, state, n)
                 history = state.history_array()
@@ -211,6 +212,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                                   "particles")
         parts.append(f"**Re = {re}** x1/S history: ![x1]({ctx.figure_link(x1_plot)}) particle count: "
                      f"![count]({ctx.figure_link(count_plot)})\n")
+    parts.append(provenance_note(runs))
     cpu_frame = pd.DataFrame(cpu)
     seed, _ = read_reference("cpu_time_diffusion.csv")
     if ctx.full:

@@ -20,6 +20,7 @@ import numpy as np
 from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError, SimulationBlowUpError
 from partflow.io import load_checkpoint, save_checkpoint
 from partflow.mppm.solver import Callback, Problem, Settings, State, Stepper
+from partflow.provenance import code_provenance
 from partflow.validation import check_real
 
 
@@ -45,16 +46,46 @@ def save_state(path: str | Path, state: State, meta: dict[str, object]) -> Path:
     arrays = {name: getattr(state, name) for name in STATE_ARRAYS if getattr(state, name) is not None}
     arrays["history"] = state.history_array()
     scalars = {name: getattr(state, name) for name in STATE_SCALARS}
-    return save_checkpoint(path, arrays, {"state": scalars, **meta})
+    return save_checkpoint(path, arrays, {"state": scalars, "provenance": state.provenance, **meta})
 
 
 def load_state(path: str | Path) -> tuple[State, dict[str, object]]:
-    """Inverse of :func:`save_state`: ``(state, meta)``."""
+    """Inverse of :func:`save_state`: ``(state, meta)``. A checkpoint written before provenance was
+    kept loads with an empty ``provenance``."""
     arrays, meta = load_checkpoint(path)
     scalars = meta.pop("state")
-    state = State(**{name: arrays.get(name) for name in STATE_ARRAYS}, **scalars)  # type: ignore[arg-type]
+    state = State(**{name: arrays.get(name) for name in STATE_ARRAYS}, **scalars,  # type: ignore[arg-type]
+                  provenance=list(meta.pop("provenance", [])))
     state.history = [tuple(row) for row in arrays["history"].tolist()]
     return state, meta
+
+
+def _extend_provenance(state: State, start_step: int, start_time: float) -> None:
+    """Count the step just taken to this process's code (:func:`partflow.provenance.code_provenance`):
+    the last stretch grows when the same code wrote it up to the step before, else a stretch from
+    ``(start_step, start_time)`` begins."""
+    code = code_provenance()
+    last = state.provenance[-1] if state.provenance else None
+    if last is None or last.get("to_step") != start_step or any(last.get(k) != v for k, v in code.items()):
+        last = {**code, "from_step": start_step, "from_time": start_time}
+        state.provenance.append(last)
+    last["to_step"], last["to_time"] = state.step, state.time
+
+
+def describe_provenance(state: State, steps: bool = True) -> str:
+    """The code that computed ``state``, stretch by stretch: "steps A-B (t = a-b): partflow V, revision R,
+    solver sources S"; steps before the first recorded stretch are "not recorded" (checkpoints
+    written before provenance was kept). ``steps=False`` leaves out the step and time ranges (to
+    group runs computed by the same code)."""
+    parts = []
+    first = state.provenance[0]["from_step"] if state.provenance else state.step
+    if first > 0:
+        parts.append(f"steps 0-{first}: not recorded" if steps else "not recorded")
+    for seg in state.provenance:
+        span = f"steps {seg['from_step']}-{seg['to_step']} (t = {seg['from_time']:.4g}-{seg['to_time']:.4g}): "
+        parts.append((span if steps else "") + f"partflow {seg['partflow']}, revision {seg['revision']}, "
+                     f"solver sources {seg['solver']}")
+    return "; ".join(parts) if parts else "no steps taken"
 
 
 def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float | None = None,
@@ -79,6 +110,7 @@ def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float
     last_checkpoint: str | None = None if resumed_from is None else str(resumed_from)
     while state.time < t_end * (1.0 - 1e-12):
         started = wallclock.perf_counter()
+        start_step, start_time = state.step, state.time
         try:
             stepper.advance(state, t_end)
         except (DegenerateNeighbourhoodError, SimulationBlowUpError) as error:
@@ -87,6 +119,7 @@ def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float
                 f"{last_checkpoint or 'none written'}", step=state.step + 1, time=state.time,
                 checkpoint=last_checkpoint) from error
         state.wall_seconds += wallclock.perf_counter() - started
+        _extend_provenance(state, start_step, start_time)
         check_blowup(state, stepper.problem, stepper.settings, last_checkpoint)
         if callback is not None:
             callback(state)

@@ -138,7 +138,8 @@ class State:
     """Particles, the last projected face field and pressure, time, and the per-step history.
 
     Particle management totals: ``removed`` (close pairs and crowded cells), ``added`` (holes
-    refilled, the inflow included) and ``left`` (removed at an outlet).
+    refilled, the inflow included) and ``left`` (removed at an outlet). ``provenance``: the code that
+    computed each stretch of steps (kept by :func:`partflow.mppm.controller.run`).
     """
 
     positions: np.ndarray
@@ -158,6 +159,7 @@ class State:
     removed: int = 0
     added: int = 0
     left: int = 0
+    provenance: list[dict[str, object]] = field(default_factory=list)
 
     def history_array(self) -> np.ndarray:
         return np.asarray(self.history, dtype=float).reshape(-1, len(HISTORY_COLUMNS))

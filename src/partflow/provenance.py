@@ -1,0 +1,51 @@
+"""Which code computed a result: partflow's version, the git revision of its sources and a digest of
+the solver sources.
+
+MPPM checkpoints record it for every stretch of steps (:mod:`partflow.mppm.controller`), so a report
+that reloads a long run can say which revision computed it, even when the run is older than the
+report.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import subprocess
+from pathlib import Path
+
+PACKAGE = Path(__file__).resolve().parent
+#: The sub-packages whose sources decide an MPPM result bit for bit.
+MPPM_SOURCES = ("mppm", "operators")
+
+
+def git_revision(directory: Path, exclude: tuple[str, ...] = ()) -> str:
+    """Short git revision of the checkout holding ``directory``, with "+local changes" when files
+    under ``directory`` (less the ``exclude`` paths) differ from it; "unknown" outside git."""
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=directory, capture_output=True,
+                             text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                *(f":(exclude){path}" for path in exclude)], cwd=directory, capture_output=True,
+                               text=True, check=True).stdout.strip()
+        return rev + ("+local changes" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def source_digest(packages: tuple[str, ...] = MPPM_SOURCES) -> str:
+    """First 12 hex digits of the SHA-256 over the ``*.py`` files of partflow's ``packages``."""
+    digest = hashlib.sha256()
+    for package in packages:
+        for path in sorted((PACKAGE / package).rglob("*.py")):
+            digest.update(path.relative_to(PACKAGE).as_posix().encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]
+
+
+@functools.cache
+def code_provenance() -> dict[str, str]:
+    """``{"partflow": version, "revision": git revision of the package sources, "solver": digest of
+    the MPPM sources}`` of this process (computed once)."""
+    from partflow import __version__
+
+    return {"partflow": __version__, "revision": git_revision(PACKAGE), "solver": source_digest()}

@@ -1,0 +1,48 @@
+"""Which code computed a result: git revision and source digest."""
+
+import subprocess
+
+import pytest
+
+from partflow import provenance
+
+
+def test_git_revision_outside_a_checkout_is_unknown(tmp_path):
+    assert provenance.git_revision(tmp_path) == "unknown"
+
+
+def test_git_revision_marks_local_changes_outside_the_excluded_paths(tmp_path):
+    def git(*args):
+        subprocess.run(["git", *args], cwd=tmp_path, check=True, capture_output=True)
+
+    try:
+        git("init", "-q")
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("git is not available")
+    (tmp_path / "code.py").write_text("x = 1\n")
+    (tmp_path / "reports").mkdir()
+    (tmp_path / "reports" / "r.md").write_text("a\n")
+    git("add", ".")
+    git("-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "m")
+    clean = provenance.git_revision(tmp_path)
+    assert len(clean) >= 7 and "+" not in clean
+    (tmp_path / "reports" / "r.md").write_text("b\n")
+    assert provenance.git_revision(tmp_path, exclude=("reports",)) == clean
+    assert provenance.git_revision(tmp_path) == clean + "+local changes"
+
+
+def test_the_solver_digest_covers_the_mppm_and_operator_sources(tmp_path, monkeypatch):
+    for package in ("mppm", "operators", "cpm"):
+        (tmp_path / package).mkdir()
+        (tmp_path / package / "a.py").write_text("x = 1\n")
+    monkeypatch.setattr(provenance, "PACKAGE", tmp_path)
+    before = provenance.source_digest()
+    (tmp_path / "cpm" / "a.py").write_text("x = 2\n")
+    assert provenance.source_digest() == before
+    (tmp_path / "operators" / "a.py").write_text("x = 2\n")
+    assert provenance.source_digest() != before and len(before) == 12
+
+
+def test_code_provenance_names_version_revision_and_solver():
+    code = provenance.code_provenance()
+    assert set(code) == {"partflow", "revision", "solver"} and len(code["solver"]) == 12
