@@ -1,7 +1,8 @@
 """Numba kernels of the MPPM intermediate (diffusion) step on an assembled CSR Laplacian.
 
 Rows ``0..nf-1`` of the Laplacian belong to fluid particles, columns ``nf..`` to wall particles.
-Written without BLAS so that OpenBLAS threads never compete with numba's thread pool. Every sum
+Written without BLAS so that OpenBLAS threads never compete with numba's thread pool; positions in a
+CSR row are unsigned, which spares numba's negative-index wrap-around on each access. Every sum
 has a fixed order (explicit partial sums, or a reassociated loop that only loads), so a run is
 reproducible bit for bit however the arrays are placed in memory.
 """
@@ -18,7 +19,7 @@ def explicit_diffusion(indptr, indices, data, nf, values, a, out):
     for i in nb.prange(nf):
         s0 = 0.0
         s1 = 0.0
-        for s in range(indptr[i], indptr[i + 1]):
+        for s in range(np.uint64(indptr[i]), np.uint64(indptr[i + 1])):
             j = indices[s]
             s0 += data[s] * values[j, 0]
             s1 += data[s] * values[j, 1]
@@ -218,7 +219,7 @@ def _setup(indptr, indices, data, nf, values, a):
         d = 1.0
         acc0 = 0.0
         acc1 = 0.0
-        for s in range(indptr[i], indptr[i + 1]):
+        for s in range(np.uint64(indptr[i]), np.uint64(indptr[i + 1])):
             j = indices[s]
             if j == i:
                 d -= a * data[s]
@@ -254,7 +255,7 @@ def max_row_abs_sum(indptr, data, rows):
     largest = 0.0
     for i in range(rows):
         acc = 0.0
-        for s in range(indptr[i], indptr[i + 1]):
+        for s in range(np.uint64(indptr[i]), np.uint64(indptr[i + 1])):
             acc += abs(data[s])
         largest = max(largest, acc)
     return largest

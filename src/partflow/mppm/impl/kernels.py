@@ -10,7 +10,8 @@ squares with the same weight and returns ``c_0`` (exact for quadratic fields).
 ``w`` is singular at r = 0; distances are floored at ``1e-9 re`` so a particle sitting on the
 point dominates instead of dividing by zero. Each point scans the particles of the neighbour-search
 cell list (:func:`partflow.operators.impl.neighbour_kernels.candidate_ranges`); the close-pair test
-of particle management uses a plain cell list of side ``>=`` the minimum distance.
+of particle management uses a plain cell list of side ``>=`` the minimum distance. Slots that start
+from a loaded offset are unsigned, which spares numba's negative-index wrap-around on each access.
 """
 
 from __future__ import annotations
@@ -51,9 +52,9 @@ def _slice_sums(sorted_positions, values, first, end, ox, oy, re, floor):
     point (a loop without stores, so its sums run in SIMD lanes reproducibly)."""
     wsum = 0.0
     acc = 0.0
-    for s in range(first, end):
-        dx = sorted_positions[0, s] + ox
-        dy = sorted_positions[1, s] + oy
+    for s in range(np.uint64(first), np.uint64(end)):
+        dx = sorted_positions[np.uint64(0), s] + ox
+        dy = sorted_positions[np.uint64(1), s] + oy
         dist = np.sqrt(dx * dx + dy * dy)
         w = re / max(dist, floor) - 1.0 if dist < re else 0.0
         wsum += w
@@ -170,7 +171,7 @@ def quadratic_interpolation(points, values, re, cells, out):
             moment[:] = 0.0
             rhs[:] = 0.0
             for r in range(candidate_ranges(x, y, reach, cells, ranges, shifts)):
-                for s in range(ranges[r, 0], ranges[r, 1]):
+                for s in range(np.uint64(ranges[r, 0]), np.uint64(ranges[r, 1])):
                     dx = sorted_positions[0, s] + shifts[r, 0] - x
                     dy = sorted_positions[1, s] + shifts[r, 1] - y
                     dist = np.sqrt(dx * dx + dy * dy)
@@ -210,7 +211,8 @@ def later_of_close_pairs(positions, min_distance, lower, cell_size, ncx, ncy, or
         found = False
         for ix in range(max(cx - 1, 0), min(cx + 2, ncx)):
             # cells are numbered column by column, so the three cells of a column are one slice
-            for s in range(start[ix * ncy + max(cy - 1, 0)], start[ix * ncy + min(cy + 2, ncy)]):
+            first, end = start[ix * ncy + max(cy - 1, 0)], start[ix * ncy + min(cy + 2, ncy)]
+            for s in range(np.uint64(first), np.uint64(end)):
                 i = order[s]
                 dx = positions[i, 0] - x
                 dy = positions[i, 1] - y

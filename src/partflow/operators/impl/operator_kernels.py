@@ -10,7 +10,9 @@ The per-neighbour loops run in SIMD lanes: element-wise loops (which store) are 
 ZeroDivisionError checks (every divisor is guarded), and the sums are separate loops without
 stores that may be reassociated. A loop that both stores and reassociates a sum would not be
 reproducible: its vector path hides behind a run-time check that the buffers do not overlap
-closely, and that check depends on where the allocator put them.
+closely, and that check depends on where the allocator put them. Positions that start from a
+loaded offset (a CSR row) are unsigned, which spares numba's negative-index wrap-around on each
+access.
 """
 
 from __future__ import annotations
@@ -43,7 +45,7 @@ def operator_indptr(indptr):
 def _sum(values, first, count):
     """``sum(values[first:first + count])`` in SIMD lanes."""
     acc = 0.0
-    for k in range(first, first + count):
+    for k in range(np.uint64(first), np.uint64(first + count)):
         acc += values[k]
     return acc
 
@@ -52,8 +54,9 @@ def _sum(values, first, count):
 def _emit_row(data, base, count, coef, scale, factor):
     """Row ``base``: ``a_k = coef[k] scale`` (times ``factor[k]`` unless None) for the neighbours,
     then the diagonal ``-sum_k a_k`` first."""
-    for k in range(count):
-        data[base + 1 + k] = coef[k] * scale if factor is None else coef[k] * scale * factor[k]
+    row = np.uint64(base + 1)
+    for k in range(np.uint64(count)):
+        data[row + k] = coef[k] * scale if factor is None else coef[k] * scale * factor[k]
     data[base] = -_sum(data, base + 1, count)
 
 
@@ -94,8 +97,9 @@ def particle_smoothing_kernel(positions, re, cells, op_indptr, op_indices, want_
             count = gather_neighbours(i, positions, re, reach, cells, buffers)
             base = op_indptr[i]
             op_indices[base] = i
-            for k in range(count):
-                op_indices[base + 1 + k] = buf_j[k]
+            row = np.uint64(base + 1)
+            for k in range(np.uint64(count)):
+                op_indices[row + k] = buf_j[k]
             if _ps_weights(buf_x, buf_y, count, inv_re2, weights, coef) == 0:
                 status[i] = STATUS_TOO_FEW_NEIGHBOURS
                 continue
@@ -249,9 +253,10 @@ def _sd_coefficients(inverse, d, first, second, coef):
 def _emit_sd_row(data, base, count, coef, tests, scale):
     """Row ``base`` of an SD operator: ``a_k = (coef . t_k) scale``, the diagonal ``-sum_k a_k`` first."""
     c0, c1, c2, c3, c4 = coef[0], coef[1], coef[2], coef[3], coef[4]
-    for k in range(count):
-        data[base + 1 + k] = (c0 * tests[0, k] + c1 * tests[1, k] + c2 * tests[2, k] + c3 * tests[3, k]
-                              + c4 * tests[4, k]) * scale
+    row = np.uint64(base + 1)
+    for k in range(np.uint64(count)):
+        data[row + k] = (c0 * tests[0, k] + c1 * tests[1, k] + c2 * tests[2, k] + c3 * tests[3, k]
+                         + c4 * tests[4, k]) * scale
     data[base] = -_sum(data, base + 1, count)
 
 
@@ -282,8 +287,9 @@ def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, wan
             count = gather_neighbours(i, positions, re, reach, cells, buffers)
             base = op_indptr[i]
             op_indices[base] = i
-            for k in range(count):
-                op_indices[base + 1 + k] = buf_j[k]
+            row = np.uint64(base + 1)
+            for k in range(np.uint64(count)):
+                op_indices[row + k] = buf_j[k]
             if _sd_tests(buf_x, buf_y, count, inv_re, tests) < m:
                 status[i] = STATUS_TOO_FEW_NEIGHBOURS
                 condition[i] = np.inf
