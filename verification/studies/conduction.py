@@ -56,11 +56,24 @@ def _exact(pts: np.ndarray, t: float) -> np.ndarray:
     return np.exp(-8 * np.pi**2 * t) * np.sin(2 * np.pi * pts[:, 0]) * np.sin(2 * np.pi * pts[:, 1])
 
 
+#: Seed of NumPy's global generator while expm_multiply runs (see :func:`_semi_discrete`).
+EXPM_SEED = 20261215
+
+
 @lru_cache(maxsize=64)
 def _semi_discrete(n_cells: int, alpha: float, method: str, seed: int):
     """Positions, Laplacian and the semi-discrete solution exp(0.1 L) phi0 (cached per cloud)."""
     pts, lap = _laplacian(n_cells, alpha, method, seed)
-    return pts, lap, expm_multiply(T_END * lap, _exact(pts, 0.0))
+    # expm_multiply estimates norms of matrix powers with random sign vectors drawn from NumPy's
+    # global generator, and those estimates pick its Taylor degree and step count, so the result
+    # varied in the last digits from run to run; a fixed seed (global state restored) makes it repeat.
+    saved = np.random.get_state()  # noqa: NPY002 (scipy draws from the legacy global generator)
+    np.random.seed(EXPM_SEED)  # noqa: NPY002
+    try:
+        semi = expm_multiply(T_END * lap, _exact(pts, 0.0))
+    finally:
+        np.random.set_state(saved)  # noqa: NPY002
+    return pts, lap, semi
 
 
 def conduction_errors(n_cells: int, alpha: float, diffusion_number: float, method: str,
@@ -191,7 +204,8 @@ def conduction(ctx: StudyContext) -> StudyResult:
         "forward Euler with the assembled Laplacian, dt = C_D / n_C^2 rounded down to end exactly at t = 0.1. "
         "Error = discrete L2 norm at t = 0.1 divided by that of phi0. Columns PS and SD are the forward-Euler "
         "errors (the seed's quantity); 'spatial' is the semi-discrete error (exact time integration by "
-        "expm_multiply) and 'temporal' the distance between forward Euler and the semi-discrete solution. "
+        f"scipy's expm_multiply, NumPy's global generator seeded {EXPM_SEED} for its norm estimates) and "
+        "'temporal' the distance between forward Euler and the semi-discrete solution. "
         "A blank entry is a run that blew up (a non-finite value or |phi| > 1e6 during the run).", "",
         f"**Why C_D = {cd_main} and not the seed's 1.0.** With dt = C_D dx^2 and dx the particle spacing, forward "
         "Euler with these Laplacians is stable only below the limits in the last table (at re = 3.1 dx: "
