@@ -51,25 +51,57 @@ def _ratio_section(rows: list[dict]) -> list[str]:
     return lines + [""]
 
 
+FULL_STEPS = ("test_full_step", "test_step_full_step")
+
+
+def _pooled_full_steps(rows: list[dict]) -> list[dict]:
+    """The full-step benchmarks with their blocks pooled: one entry per benchmark, method, thread
+    count and OpenMP wait policy, in first-seen order, with the rounds of all its blocks."""
+    pooled: dict[tuple, dict] = {}
+    for r in rows:
+        base = r["name"].split("[")[0]
+        if base not in FULL_STEPS:
+            continue
+        extra = r["extra_info"]
+        params = [p for p in r["name"].split("[")[1].rstrip("]").split("-") if not p.startswith("block")]
+        name = f"{base}[{'-'.join(params)}]"
+        key = (name, extra.get("omp_wait_policy", ""))
+        entry = pooled.setdefault(key, {"name": name, "base": base, "method": params[0], "extra": extra,
+                                        "data": [], "block_medians": []})
+        entry["data"] += r["stats"]["data"]
+        entry["block_medians"].append(r["stats"]["median"])
+    for entry in pooled.values():
+        data = sorted(entry["data"])
+        middle = len(data) // 2
+        entry["median"] = data[middle] if len(data) % 2 else 0.5 * (data[middle - 1] + data[middle])
+        entry["min"] = data[0]
+    return list(pooled.values())
+
+
 def _step_rate_section(rows: list[dict]) -> list[str]:
     """MPPM particle-steps per second of the full-step benchmarks (cavity 128^2 and the step), per
     OpenMP wait policy."""
-    full = [r for r in rows if r["name"].split("[")[0] in ("test_full_step", "test_step_full_step")]
+    full = _pooled_full_steps(rows)
     if not full:
         return []
     lines = ["## MPPM: particle-steps per second of a full step", "",
              "Target (issues 3 and 4): >= 1 M particle-steps per second on 2 cores with about 30 neighbours. "
              "'default': libgomp's wait policy (idle numba workers spin for a while, then sleep), what "
              "`partflow run` gets; 'PASSIVE': workers sleep at once (the tests and verify sessions), the "
-             "safer choice when other jobs share the cores. Rates from the median and from the fastest round.",
-             "", "| benchmark | OpenMP wait policy | particles | threads | median (s) | min (s) "
-             "| M particle-steps/s (median) | (fastest round) |", "|---|---|---|---|---|---|---|---|"]
-    for r in full:
-        extra, stats = r["extra_info"], r["stats"]
-        n = extra["particles"]
-        lines.append(f"| {r['name']} | {extra.get('omp_wait_policy', '')} | {n} | {extra.get('threads', 1)} | "
-                     f"{stats['median']:.4g} | {stats['min']:.4g} | {n / stats['median'] / 1e6:.3f} | "
-                     f"{n / stats['min'] / 1e6:.3f} |")
+             "safer choice when other jobs share the cores. Each configuration runs in blocks interleaved with "
+             "the others (every method and thread count of a block before the next block, each block on a "
+             "fresh copy of the same evolved cloud), so a slow stretch of the shared host slows all of them "
+             "alike; the median and the fastest round pool the rounds of all blocks, and the block medians "
+             "show the spread.", "",
+             "| benchmark | OpenMP wait policy | particles | threads | rounds | median (s) | min (s) "
+             "| M particle-steps/s (median) | (fastest round) | block medians (ms) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for entry in full:
+        extra, n = entry["extra"], entry["extra"]["particles"]
+        blocks = ", ".join(f"{1e3 * m:.1f}" for m in entry["block_medians"])
+        lines.append(f"| {entry['name']} | {extra.get('omp_wait_policy', '')} | {n} | {extra.get('threads', 1)} | "
+                     f"{len(entry['data'])} | {entry['median']:.4g} | {entry['min']:.4g} | "
+                     f"{n / entry['median'] / 1e6:.3f} | {n / entry['min'] / 1e6:.3f} | {blocks} |")
     return lines + [""]
 
 
@@ -87,10 +119,12 @@ def _step_parts_section(rows: list[dict]) -> list[str]:
     medians: dict[tuple[str, str, int], float] = {}
     for r in rows:
         base, extra = r["name"].split("[")[0], r["extra_info"]
-        if base == "test_face_interpolation" and extra.get("method") != "weighted":
+        if base in FULL_STEPS or (base == "test_face_interpolation" and extra.get("method") != "weighted"):
             continue
         method = r["name"].split("[")[1].rstrip("]").split("-")[0] if "[" in r["name"] else ""
         medians[base, method, int(extra.get("threads", 1))] = r["stats"]["median"]
+    for entry in _pooled_full_steps(rows):
+        medians[entry["base"], entry["method"], int(entry["extra"].get("threads", 1))] = entry["median"]
     lines = []
     for method in ("sd", "ps"):
         if ("test_full_step", method, 1) not in medians or ("test_full_step", method, 2) not in medians:
@@ -131,7 +165,8 @@ def render(data: dict, reruns: tuple[dict, ...] = ()) -> str:
     lines += _step_parts_section(rows)
     groups: dict[str, list[dict]] = defaultdict(list)
     for r in rows:
-        groups[r["fullname"].split("::")[0]].append(r)
+        if r["name"].split("[")[0] not in FULL_STEPS:  # pooled over their blocks in the table above
+            groups[r["fullname"].split("::")[0]].append(r)
     for module, items in groups.items():
         lines += [f"## {module}", "", "| benchmark | median (s) | min (s) | rounds | details |",
                   "|---|---|---|---|---|"]

@@ -23,19 +23,38 @@ from partflow.mppm.walls import keep_inside
 MESH = 128
 
 
-@pytest.fixture(scope="module", params=["ps", "sd"])
-def evolved(request):
-    stepper, state = setup(CavityCase(1000.0, MESH), Settings(diffusion=request.param))
-    run(stepper, state, 40 * 0.5 / MESH)
-    return stepper, state
+#: The full step runs in blocks, all methods and thread counts of a block before the next block, so
+#: that on a shared host a slow stretch of a few tens of seconds slows every configuration alike
+#: instead of one; ``benchmarks/report.py`` pools the rounds of the blocks.
+BLOCKS = 5
+BLOCK_ROUNDS = 6
 
 
-def test_full_step(benchmark, evolved, threads):
-    """One step, 30 rounds after 3 warm-up rounds, on a copy of the evolved state (the part
-    benchmarks below then see the cloud at 40 steps, as the particle counts say)."""
-    stepper, state = evolved[0], copy.deepcopy(evolved[1])
-    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads)
-    benchmark.pedantic(stepper.advance, args=(state,), rounds=30, iterations=1, warmup_rounds=3)
+@pytest.fixture(scope="module")
+def evolved_clouds():
+    """The 128^2 cavity at Re 1000, evolved 40 steps from rest with PS and with SD."""
+    clouds = {}
+    for method in ("ps", "sd"):
+        stepper, state = setup(CavityCase(1000.0, MESH), Settings(diffusion=method))
+        run(stepper, state, 40 * 0.5 / MESH)
+        clouds[method] = stepper, state
+    return clouds
+
+
+@pytest.fixture(params=["ps", "sd"])
+def evolved(request, evolved_clouds):
+    return evolved_clouds[request.param]
+
+
+@pytest.mark.parametrize("threads", [1, 2], indirect=True, ids=lambda t: f"threads{t}")
+@pytest.mark.parametrize("method", ["ps", "sd"])
+@pytest.mark.parametrize("block", range(BLOCKS), ids=lambda b: f"block{b}")
+def test_full_step(benchmark, evolved_clouds, block, method, threads):
+    """One step, ``BLOCK_ROUNDS`` rounds after a warm-up round per block, on a copy of the evolved
+    state (the part benchmarks see the cloud at 40 steps, as the particle counts say)."""
+    stepper, state = evolved_clouds[method][0], copy.deepcopy(evolved_clouds[method][1])
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, block=block)
+    benchmark.pedantic(stepper.advance, args=(state,), rounds=BLOCK_ROUNDS, iterations=1, warmup_rounds=1)
 
 
 def test_diffusion_operator(benchmark, evolved, threads):
@@ -105,20 +124,28 @@ def test_pressure_solve(benchmark, evolved):
     assert np.abs(solver.mesh.divergence(result[1], result[2])).max() < 1e-10
 
 
-@pytest.fixture(scope="module", params=["ps", "sd"])
-def evolved_step(request):
+@pytest.fixture(scope="module")
+def evolved_steps():
     """The backward-facing step, Re 389, 34 cells across the inlet (the finest mesh of reports/step.md; about
-    57k fluid particles), evolved 40 steps from rest."""
+    50k fluid particles), evolved 40 steps from rest with PS and with SD."""
     from partflow.mppm.step import StepCase
     from partflow.mppm.step import setup as step_setup
 
-    stepper, state = step_setup(StepCase(389.0, inlet_cells=34), Settings(diffusion=request.param))
-    run(stepper, state, 40 * 0.5 / 34 / 1.5)
-    return stepper, state
+    clouds = {}
+    for method in ("ps", "sd"):
+        stepper, state = step_setup(StepCase(389.0, inlet_cells=34), Settings(diffusion=method))
+        run(stepper, state, 40 * 0.5 / 34 / 1.5)
+        clouds[method] = stepper, state
+    return clouds
 
 
-def test_step_full_step(benchmark, evolved_step, threads):
-    """One MPPM step of the backward-facing step (inflow injection, outlet removal, blocked-cell pressure mesh)."""
-    stepper, state = evolved_step[0], copy.deepcopy(evolved_step[1])
-    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, case="step n_h 34")
-    benchmark.pedantic(stepper.advance, args=(state,), rounds=10, iterations=1, warmup_rounds=1)
+@pytest.mark.parametrize("threads", [1, 2], indirect=True, ids=lambda t: f"threads{t}")
+@pytest.mark.parametrize("method", ["ps", "sd"])
+@pytest.mark.parametrize("block", range(BLOCKS), ids=lambda b: f"block{b}")
+def test_step_full_step(benchmark, evolved_steps, block, method, threads):
+    """One MPPM step of the backward-facing step (inflow injection, outlet removal, blocked-cell pressure
+    mesh), in blocks as :func:`test_full_step` (2 rounds per block)."""
+    stepper, state = evolved_steps[method][0], copy.deepcopy(evolved_steps[method][1])
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, case="step n_h 34",
+                                block=block)
+    benchmark.pedantic(stepper.advance, args=(state,), rounds=2, iterations=1, warmup_rounds=1)
