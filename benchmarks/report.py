@@ -62,14 +62,17 @@ def _pooled_full_steps(rows: list[dict]) -> list[dict]:
         base = r["name"].split("[")[0]
         if base not in FULL_STEPS:
             continue
-        extra = r["extra_info"]
-        params = [p for p in r["name"].split("[")[1].rstrip("]").split("-") if not p.startswith("block")]
-        name = f"{base}[{'-'.join(params)}]"
+        extra, stats = r["extra_info"], r["stats"]
+        ids = r["name"].split("[")[1].rstrip("]").split("-")
+        method = extra.get("method") or next(p for p in ids if p in ("ps", "sd"))  # older files: from the id
+        threads = int(extra.get("threads", 1))
+        name = f"{base}[{method}-threads{threads}]"
         key = (name, extra.get("omp_wait_policy", ""))
-        entry = pooled.setdefault(key, {"name": name, "base": base, "method": params[0], "extra": extra,
+        entry = pooled.setdefault(key, {"name": name, "base": base, "method": method, "extra": extra,
                                         "data": [], "block_medians": []})
-        entry["data"] += r["stats"]["data"]
-        entry["block_medians"].append(r["stats"]["median"])
+        # --benchmark-json keeps every round; a file saved without them contributes its median and min
+        entry["data"] += stats.get("data") or [stats["median"], stats["min"]]
+        entry["block_medians"].append(stats["median"])
     for entry in pooled.values():
         data = sorted(entry["data"])
         middle = len(data) // 2
@@ -88,11 +91,12 @@ def _step_rate_section(rows: list[dict]) -> list[str]:
              "Target (issues 3 and 4): >= 1 M particle-steps per second on 2 cores with about 30 neighbours. "
              "'default': libgomp's wait policy (idle numba workers spin for a while, then sleep), what "
              "`partflow run` gets; 'PASSIVE': workers sleep at once (the tests and verify sessions), the "
-             "safer choice when other jobs share the cores. Each configuration runs in blocks interleaved with "
-             "the others (every method and thread count of a block before the next block, each block on a "
-             "fresh copy of the same evolved cloud), so a slow stretch of the shared host slows all of them "
-             "alike; the median and the fastest round pool the rounds of all blocks, and the block medians "
-             "show the spread.", "",
+             "safer choice when other jobs share the cores."
+             + (" Each configuration runs in blocks interleaved with the others (every method and thread count "
+                "of a block before the next block, each block on a fresh copy of the same evolved cloud), so a "
+                "slow stretch of the shared host slows all of them alike; the median and the fastest round pool "
+                "the rounds of all blocks, and the block medians show the spread."
+                if any(len(entry["block_medians"]) > 1 for entry in full) else ""), "",
              "| benchmark | OpenMP wait policy | particles | threads | rounds | median (s) | min (s) "
              "| M particle-steps/s (median) | (fastest round) | block medians (ms) |",
              "|---|---|---|---|---|---|---|---|---|---|"]

@@ -43,6 +43,7 @@ def evolved_clouds():
 
 @pytest.fixture(params=["ps", "sd"])
 def evolved(request, evolved_clouds):
+    """``(stepper, state)`` of one evolved cloud, for the part benchmarks (which leave it unchanged)."""
     return evolved_clouds[request.param]
 
 
@@ -53,7 +54,8 @@ def test_full_step(benchmark, evolved_clouds, block, method, threads):
     """One step, ``BLOCK_ROUNDS`` rounds after a warm-up round per block, on a copy of the evolved
     state (the part benchmarks see the cloud at 40 steps, as the particle counts say)."""
     stepper, state = evolved_clouds[method][0], copy.deepcopy(evolved_clouds[method][1])
-    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, block=block)
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, method=method,
+                                block=block)
     benchmark.pedantic(stepper.advance, args=(state,), rounds=BLOCK_ROUNDS, iterations=1, warmup_rounds=1)
 
 
@@ -146,6 +148,6 @@ def test_step_full_step(benchmark, evolved_steps, block, method, threads):
     """One MPPM step of the backward-facing step (inflow injection, outlet removal, blocked-cell pressure
     mesh), in blocks as :func:`test_full_step` (2 rounds per block)."""
     stepper, state = evolved_steps[method][0], copy.deepcopy(evolved_steps[method][1])
-    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, case="step n_h 34",
-                                block=block)
+    benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, method=method,
+                                case="step n_h 34", block=block)
     benchmark.pedantic(stepper.advance, args=(state,), rounds=2, iterations=1, warmup_rounds=1)

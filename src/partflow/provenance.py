@@ -20,15 +20,20 @@ MPPM_SOURCES = ("mppm", "operators")
 
 def git_revision(directory: Path, exclude: tuple[str, ...] = ()) -> str:
     """Short git revision of the checkout holding ``directory``, with "+local changes" when files
-    under ``directory`` (less the ``exclude`` paths) differ from it; "unknown" outside git."""
+    under ``directory`` (less the ``exclude`` paths) differ from it; "unknown" outside git, or when
+    git tracks no file under ``directory`` (an install into an ignored or unrelated tree)."""
+    def git(*args: str) -> str:
+        return subprocess.run(["git", "--no-optional-locks", *args], cwd=directory, capture_output=True, text=True,
+                              check=True, timeout=30).stdout.strip()
+
     try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=directory, capture_output=True,
-                             text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
-                                *(f":(exclude){path}" for path in exclude)], cwd=directory, capture_output=True,
-                               text=True, check=True).stdout.strip()
+        if not git("ls-files", "--", "."):
+            return "unknown"
+        rev = git("rev-parse", "--short", "HEAD")
+        dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".",
+                    *(f":(exclude){path}" for path in exclude))
         return rev + ("+local changes" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
+    except (OSError, subprocess.CalledProcessError, subprocess.TimeoutExpired):
         return "unknown"
 
 
@@ -45,7 +50,15 @@ def source_digest(packages: tuple[str, ...] = MPPM_SOURCES) -> str:
 @functools.cache
 def code_provenance() -> dict[str, str]:
     """``{"partflow": version, "revision": git revision of the package sources, "solver": digest of
-    the MPPM sources}`` of this process (computed once)."""
+    the MPPM sources, "libraries": numba, llvmlite, numpy and scipy versions}`` of this process
+    (computed once, at the first call: the first step of a run)."""
+    import llvmlite
+    import numba
+    import numpy
+    import scipy
+
     from partflow import __version__
 
-    return {"partflow": __version__, "revision": git_revision(PACKAGE), "solver": source_digest()}
+    libraries = ", ".join(f"{module.__name__} {module.__version__}" for module in (numba, llvmlite, numpy, scipy))
+    return {"partflow": __version__, "revision": git_revision(PACKAGE), "solver": source_digest(),
+            "libraries": libraries}

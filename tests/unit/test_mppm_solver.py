@@ -120,6 +120,9 @@ def test_checkpoints_record_which_code_computed_each_stretch_of_steps(tmp_path, 
     assert f"steps {resumed.step}-{later.step}" in text and "bbbbbbb+local changes" in text
     loaded.provenance = loaded.provenance[1:]  # as if the first stretch predates provenance
     assert describe_provenance(loaded).startswith(f"steps 0-{resumed.step}: not recorded; ")
+    loaded.provenance = [later.provenance[0]]  # steps after the last stretch (taken outside run())
+    assert describe_provenance(loaded, steps=False).endswith("; not recorded")
+    assert describe_provenance(loaded).endswith(f"; steps {resumed.step}-{later.step}: not recorded")
 
 
 def test_a_continued_run_that_blows_up_names_the_start_checkpoint(tmp_path):

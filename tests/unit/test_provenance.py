@@ -7,7 +7,8 @@ import pytest
 from partflow import provenance
 
 
-def test_git_revision_outside_a_checkout_is_unknown(tmp_path):
+def test_git_revision_outside_a_checkout_is_unknown(tmp_path, monkeypatch):
+    monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(tmp_path.parent))
     assert provenance.git_revision(tmp_path) == "unknown"
 
 
@@ -29,6 +30,9 @@ def test_git_revision_marks_local_changes_outside_the_excluded_paths(tmp_path):
     (tmp_path / "reports" / "r.md").write_text("b\n")
     assert provenance.git_revision(tmp_path, exclude=("reports",)) == clean
     assert provenance.git_revision(tmp_path) == clean + "+local changes"
+    (tmp_path / "ignored").mkdir()  # e.g. a package installed into an untracked virtual environment
+    (tmp_path / "ignored" / "module.py").write_text("y = 1\n")
+    assert provenance.git_revision(tmp_path / "ignored") == "unknown"
 
 
 def test_the_solver_digest_covers_the_mppm_and_operator_sources(tmp_path, monkeypatch):
@@ -45,4 +49,5 @@ def test_the_solver_digest_covers_the_mppm_and_operator_sources(tmp_path, monkey
 
 def test_code_provenance_names_version_revision_and_solver():
     code = provenance.code_provenance()
-    assert set(code) == {"partflow", "revision", "solver"} and len(code["solver"]) == 12
+    assert set(code) == {"partflow", "revision", "solver", "libraries"} and len(code["solver"]) == 12
+    assert code["libraries"].startswith("numba ") and "numpy " in code["libraries"]

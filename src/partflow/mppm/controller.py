@@ -74,17 +74,20 @@ def _extend_provenance(state: State, start_step: int, start_time: float) -> None
 
 def describe_provenance(state: State, steps: bool = True) -> str:
     """The code that computed ``state``, stretch by stretch: "steps A-B (t = a-b): partflow V, revision R,
-    solver sources S"; steps before the first recorded stretch are "not recorded" (checkpoints
-    written before provenance was kept). ``steps=False`` leaves out the step and time ranges (to
-    group runs computed by the same code)."""
+    solver sources S, libraries L"; steps no stretch covers (before the first, written before
+    provenance was kept, or between two) are "not recorded". ``steps=False`` leaves out the step and
+    time ranges (to group runs computed by the same code)."""
     parts = []
-    first = state.provenance[0]["from_step"] if state.provenance else state.step
-    if first > 0:
-        parts.append(f"steps 0-{first}: not recorded" if steps else "not recorded")
+    reached = 0
     for seg in state.provenance:
+        if seg["from_step"] > reached:
+            parts.append(f"steps {reached}-{seg['from_step']}: not recorded" if steps else "not recorded")
         span = f"steps {seg['from_step']}-{seg['to_step']} (t = {seg['from_time']:.4g}-{seg['to_time']:.4g}): "
         parts.append((span if steps else "") + f"partflow {seg['partflow']}, revision {seg['revision']}, "
-                     f"solver sources {seg['solver']}")
+                     f"solver sources {seg['solver']}, {seg.get('libraries', 'libraries not recorded')}")
+        reached = seg["to_step"]
+    if state.step > reached:
+        parts.append(f"steps {reached}-{state.step}: not recorded" if steps else "not recorded")
     return "; ".join(parts) if parts else "no steps taken"
 
 
