@@ -48,6 +48,17 @@ def _ratio_section(rows: list[dict]) -> list[str]:
             rate = n / m["sd"] / 1e6
             lines.append(f"| {n} | {t} | {m['ps']:.4g} | {m['sd']:.4g} | {m['sd'] / m['ps']:.2f} | {rate:.2f} | "
                          f"{rate / t:.2f} |")
+    cavity: dict[int, dict[str, float]] = defaultdict(dict)
+    for r in rows:
+        if r["name"].split("[")[0] == "test_diffusion_operator":
+            method = r["name"].split("[")[1].split("-")[0]
+            cavity[int(r["extra_info"].get("threads", 1))][method] = r["stats"]["median"]
+    ratios = [f"{t} thread{'s' if t > 1 else ''}: PS {1e3 * m['ps']:.2f} ms, SD {1e3 * m['sd']:.2f} ms, "
+              f"SD/PS {m['sd'] / m['ps']:.2f}" for t, m in sorted(cavity.items()) if {"ps", "sd"} <= set(m)]
+    if ratios:
+        lines += ["", "The seed's quantity, the diffusion operator of a step (assembly of the Laplacian of the "
+                  "moved cloud plus the semi-implicit solve, 128^2 cavity at Re 1000, benchmark "
+                  "test_diffusion_operator): " + "; ".join(ratios) + "."]
     return lines + [""]
 
 
