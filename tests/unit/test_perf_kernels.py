@@ -11,7 +11,7 @@ from scipy.spatial import cKDTree
 import partflow.operators.neighbours as neighbours
 from partflow.arrangements import perturbed_lattice
 from partflow.errors import InvalidArgumentError
-from partflow.mppm.impl.diffusion import implicit_diffusion
+from partflow.mppm.impl.diffusion import PARALLEL_ROWS, implicit_diffusion
 from partflow.mppm.impl.kernels import bin_particles, later_of_close_pairs
 from partflow.mppm.interpolation import cell_grid, interpolate_to_points
 from partflow.mppm.time_stepping import explicit_diffusion_limit
@@ -116,12 +116,12 @@ def test_assembly_is_bitwise_reproducible_whatever_the_heap_holds(method):
         assert np.array_equal(again.gradient[0].data, first.gradient[0].data)
 
 
-def _cavity_laplacian():
-    """SD Laplacian of a jittered 20 x 20 cloud plus one layer of wall particles (fluid rows first)."""
-    fluid = np.clip(perturbed_lattice(20, 0.5, 3, 2), 0.02, 0.98)
-    t = (np.arange(20) + 0.5) / 20
+def _cavity_laplacian(side=20):
+    """SD Laplacian of a jittered side x side cloud plus one layer of wall particles (fluid rows first)."""
+    fluid = np.clip(perturbed_lattice(side, 0.5, 3, 2), 0.4 / side, 1.0 - 0.4 / side)  # 0.02 at side 20
+    t = (np.arange(side) + 0.5) / side
     walls = np.concatenate([np.c_[t, 0 * t], np.c_[t, 0 * t + 1], np.c_[0 * t, t], np.c_[0 * t + 1, t]])
-    ops = build_operators(np.concatenate([fluid, walls]), 3.1 / 20, method="sd", box=Box.unit(2, False),
+    ops = build_operators(np.concatenate([fluid, walls]), 3.1 / side, method="sd", box=Box.unit(2, False),
                           gradient=False)
     return ops.laplacian, fluid.shape[0], walls.shape[0]
 
@@ -145,21 +145,25 @@ def test_implicit_diffusion_matches_a_direct_solve():
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
 def test_implicit_diffusion_does_not_depend_on_the_thread_count():
-    """The components run on their own threads and the mat-vec rows in parallel, but every sum keeps
-    its order, so one thread and two give the same bits."""
-    lap, nf, nw = _cavity_laplacian()
-    values = np.random.default_rng(7).standard_normal((nf + nw, 2))
-    results = []
+    """From PARALLEL_ROWS rows the components run on their own threads, and the mat-vec rows always
+    run in parallel, but every sum keeps its order, so one thread and two give the same bits, and so
+    do the two paths (a cloud below and one above the threshold)."""
     threads = numba.get_num_threads()
-    try:
-        for count in (1, 2):
-            numba.set_num_threads(count)
-            out = values[:nf].copy()
-            implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, 0.01, 1e-10, 500, out)
-            results.append(out)
-    finally:
-        numba.set_num_threads(threads)
-    assert all(np.array_equal(results[0], other) for other in results[1:])
+    for side in (20, 70):
+        lap, nf, nw = _cavity_laplacian(side)
+        values = np.random.default_rng(7).standard_normal((nf + nw, 2))
+        results = []
+        try:
+            for count in (1, 2):
+                numba.set_num_threads(count)
+                out = values[:nf].copy()
+                a = 4.0 / side**2  # the diffusion number a / h^2 = 4 of the 20 x 20 cases
+                assert implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, a, 1e-10, 500, out) > 0
+                results.append(out)
+        finally:
+            numba.set_num_threads(threads)
+        assert (nf >= PARALLEL_ROWS) == (side == 70)
+        assert np.array_equal(results[0], results[1])
 
 
 def test_bicgstab_breakdown_returns_minus_one_at_once():

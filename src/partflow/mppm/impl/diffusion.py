@@ -162,15 +162,50 @@ def _full_step(k, it, r_hat, r, t, x, z, tol, rho, rho_new, omega, active, itera
         iterations[k] = -1
 
 
+#: Fluid rows from which the two components' vector updates run on two threads: below it, waking a
+#: thread for each of the three updates of an iteration costs more than it saves (a 32^2 cavity step,
+#: 1 000 particles, took 20 % longer side by side; a 128^2 one, 17 000 particles, 0.8 ms less).
+PARALLEL_ROWS = 4096
+
+
+@nb.njit(cache=True, inline="always")
+def _phase(which, k, it, b, rtol, diag_inv, r_hat, r, p, v, t, x, y, z, tol, rho, rho_new, alpha, omega, active,
+           iterations):
+    """Phase ``which`` of component ``k``: 0 start, 1 direction, 2 half step, 3 full step."""
+    if which == 0:
+        _start(k, b, r, rtol, tol, rho_new, active, iterations)
+    elif which == 1:
+        _direction(k, diag_inv, r, p, v, y, rho, rho_new, alpha, omega, active, iterations)
+    elif which == 2:
+        _half_step(k, it, diag_inv, r_hat, r, v, x, y, z, tol, rho_new, alpha, active, iterations)
+    else:
+        _full_step(k, it, r_hat, r, t, x, z, tol, rho, rho_new, omega, active, iterations)
+
+
 @nb.njit(cache=True, parallel=True)
+def _components(which, side_by_side, it, b, rtol, diag_inv, r_hat, r, p, v, t, x, y, z, tol, rho, rho_new, alpha,
+                omega, active, iterations):
+    """:func:`_phase` ``which`` of both components: side by side on two threads, or one after the other."""
+    if side_by_side:
+        for k in nb.prange(2):
+            _phase(which, k, it, b, rtol, diag_inv, r_hat, r, p, v, t, x, y, z, tol, rho, rho_new, alpha, omega,
+                   active, iterations)
+    else:
+        for k in range(2):
+            _phase(which, k, it, b, rtol, diag_inv, r_hat, r, p, v, t, x, y, z, tol, rho, rho_new, alpha, omega,
+                   active, iterations)
+
+
+@nb.njit(cache=True)
 def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, iterations):
     """Jacobi-preconditioned BiCGSTAB for ``(I - a L_ff) x[k] = b[k]``, both components in lockstep.
 
     Each component keeps its own scalars and stops on its own (``iterations[k]``: its iteration
-    count, -1 if it did not converge); its arithmetic is that of a solo solve, and its vector
-    updates (whose sums keep their order) run on their own thread, the two components side by
-    side. The vector updates carry the dot products that follow them; the preconditioned vectors
-    y, z have length n with zero wall entries, so the mat-vec needs no test for wall columns.
+    count, -1 if it did not converge); its arithmetic is that of a solo solve, and from
+    :data:`PARALLEL_ROWS` rows its vector updates (whose sums keep their order) run on their own
+    thread, the two components side by side. The vector updates carry the dot products that follow
+    them; the preconditioned vectors y, z have length n with zero wall entries, so the mat-vec needs
+    no test for wall columns.
     """
     n = indptr.size - 1
     r = np.empty((2, nf))
@@ -187,22 +222,20 @@ def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, itera
     omega = np.ones(2)
     rho_new = np.empty(2)
     active = np.ones(2, dtype=np.bool_)
-    for k in nb.prange(2):
-        _start(k, b, r, rtol, tol, rho_new, active, iterations)
+    side_by_side = nf >= PARALLEL_ROWS
+    state = (b, rtol, diag_inv)
+    _components(0, side_by_side, 0, *state, r, r, p, v, t, x, y, z, tol, rho, rho_new, alpha, omega, active,
+                iterations)
     r_hat = r.copy()
     for it in range(1, maxiter + 1):
-        for k in nb.prange(2):
-            _direction(k, diag_inv, r, p, v, y, rho, rho_new, alpha, omega, active, iterations)
-        if not active.any():
-            return
-        _apply(indptr, indices, data, nf, a, y, v)
-        for k in nb.prange(2):
-            _half_step(k, it, diag_inv, r_hat, r, v, x, y, z, tol, rho_new, alpha, active, iterations)
-        if not active.any():
-            return
-        _apply(indptr, indices, data, nf, a, z, t)
-        for k in nb.prange(2):
-            _full_step(k, it, r_hat, r, t, x, z, tol, rho, rho_new, omega, active, iterations)
+        for which, product, result in ((1, y, v), (2, z, t)):
+            _components(which, side_by_side, it, *state, r_hat, r, p, v, t, x, y, z, tol, rho, rho_new, alpha, omega,
+                        active, iterations)
+            if not active.any():
+                return
+            _apply(indptr, indices, data, nf, a, product, result)
+        _components(3, side_by_side, it, *state, r_hat, r, p, v, t, x, y, z, tol, rho, rho_new, alpha, omega, active,
+                    iterations)
     for k in range(2):
         if active[k]:
             iterations[k] = -1
