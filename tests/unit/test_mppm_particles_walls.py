@@ -80,6 +80,14 @@ def test_wall_particles_and_keep_inside():
     pts = np.array([[-0.1, 0.5], [0.5, 1.2], [0.5, 0.5]])
     moved = keep_inside(pts, (0, 0), (1, 1), 0.05)
     assert list(moved) == [True, True, False] and np.allclose(pts[:2], [[0.05, 0.5], [0.5, 0.95]])
+    cloud = np.random.default_rng(2).uniform(-0.2, 1.2, (3000, 2))
+    cloud[7] = np.nan
+    expected = cloud.copy()
+    for k in range(2):  # the NumPy passes keep_inside made before it became one numba pass
+        np.clip(expected[:, k], 0.05, 0.95, out=expected[:, k])
+    outside = ((cloud < 0.05) | (cloud > 0.95)).any(axis=1)
+    assert np.array_equal(keep_inside(cloud, (0, 0), (1, 1), 0.05), outside)
+    assert np.array_equal(cloud, expected, equal_nan=True)
 
 
 def test_time_step_rules():

@@ -49,6 +49,34 @@ def test_constrain_keeps_particles_out_of_the_step_and_removes_outflow():
     assert np.all(g.in_fluid(points[keep], 0.049))
 
 
+def _numpy_constrain(g, positions, margin):
+    """The NumPy passes StepGeometry.constrain made before it became one numba pass (the reference)."""
+    lo, hi = g.lower, g.upper
+    np.clip(positions[:, 1], margin, hi[1] - margin, out=positions[:, 1])
+    np.maximum(positions[:, 0], lo[0] + margin, out=positions[:, 0])
+    x, y = positions[:, 0], positions[:, 1]
+    inside = (x < margin) & (y < g.step_height + margin)
+    lift = inside & (g.step_height + margin - y <= margin - x)
+    positions[lift, 1] = g.step_height + margin
+    positions[inside & ~lift, 0] = margin
+    return positions[:, 0] < hi[0] - margin
+
+
+def test_constrain_equals_the_numpy_passes_bit_for_bit():
+    g = StepGeometry(8)
+    rng = np.random.default_rng(11)
+    lo, hi = np.array(g.lower), np.array(g.upper)
+    points = lo - 0.2 + rng.random((5000, 2)) * (hi - lo + 0.4)  # beyond every wall, in the step block, past the outlet
+    points[:50, 0] = rng.uniform(-0.1, 0.1, 50)  # around the step corner
+    points[:50, 1] = g.step_height + rng.uniform(-0.1, 0.1, 50)
+    points[50] = np.nan
+    margin = 0.5 / 8
+    got, expected = points.copy(), points.copy()
+    keep = g.constrain(got, margin)
+    assert np.array_equal(keep, _numpy_constrain(g, expected, margin))
+    assert np.array_equal(got, expected, equal_nan=True)
+
+
 def test_zero_gradient_outflow_matches_the_inflow():
     u = np.zeros((6, 4))
     u[0] = [0.0, 1.0, 2.0, 1.0]

@@ -42,6 +42,7 @@ import numpy as np
 
 from partflow.errors import InvalidArgumentError
 from partflow.mppm.controller import run_resumable
+from partflow.mppm.impl.kernels import clip_out_of_step
 from partflow.mppm.mesh import PressureMesh
 from partflow.mppm.particles import seed_lattice
 from partflow.mppm.solver import Callback, Problem, Settings, State, Stepper
@@ -133,17 +134,9 @@ class StepGeometry:
         """Put particles that crossed a wall back at distance ``margin`` (in place; the step block is left
         along the shorter way out); return the keep-mask, False for particles past the outlet."""
         lo, hi = self.lower, self.upper
-        np.clip(positions[:, 1], margin, hi[1] - margin, out=positions[:, 1])
-        np.maximum(positions[:, 0], lo[0] + margin, out=positions[:, 0])
-        x, y = positions[:, 0], positions[:, 1]
-        inside = (x < margin) & (y < self.step_height + margin)
-        up = self.step_height + margin - y
-        right = margin - x
-        lift = inside & (up <= right)
-        push = inside & ~lift
-        positions[lift, 1] = self.step_height + margin
-        positions[push, 0] = margin
-        return positions[:, 0] < hi[0] - margin
+        keep = np.empty(positions.shape[0], dtype=bool)
+        clip_out_of_step(positions, margin, lo[0] + margin, hi[1] - margin, self.step_height, hi[0] - margin, keep)
+        return keep
 
     def wall_particles(self, spacing: float) -> WallParticles:
         """One layer of wall particles at ``spacing`` on every wall and on the inlet (with the inflow)."""

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from partflow.mppm.impl.kernels import clip_into_box
 from partflow.validation import check_integer, check_real
 
 
@@ -54,11 +55,8 @@ def box_wall_particles(lower: tuple[float, float], upper: tuple[float, float], c
 
 def keep_inside(positions: np.ndarray, lower: tuple[float, float], upper: tuple[float, float],
                 margin: float) -> np.ndarray:
-    """Clip fluid ``positions`` into ``[lower + margin, upper - margin]`` in place; return the moved-mask."""
-    moved = np.zeros(positions.shape[0], dtype=bool)
-    for k in range(2):
-        low, high = lower[k] + margin, upper[k] - margin
-        outside = (positions[:, k] < low) | (positions[:, k] > high)
-        moved |= outside
-        np.clip(positions[:, k], low, high, out=positions[:, k])
+    """Clip fluid ``positions`` (C-contiguous ``(n, 2)``) into ``[lower + margin, upper - margin]`` in place;
+    return the moved-mask."""
+    moved = np.empty(positions.shape[0], dtype=bool)
+    clip_into_box(positions, lower[0] + margin, upper[0] - margin, lower[1] + margin, upper[1] - margin, moved)
     return moved

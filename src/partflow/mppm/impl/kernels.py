@@ -251,6 +251,38 @@ def thin_crowded_cells(positions, keep, lower, upper, ncx, ncy, max_per_cell):
 
 
 @nb.njit(cache=True)
+def clip_into_box(positions, low_x, high_x, low_y, high_y, moved):
+    """In place: each coordinate clipped into ``[low, high]`` (as ``numpy.clip``: a NaN stays NaN);
+    ``moved[i]`` True where particle ``i`` was outside."""
+    for i in range(positions.shape[0]):
+        x = positions[i, 0]
+        y = positions[i, 1]
+        moved[i] = (x < low_x) | (x > high_x) | (y < low_y) | (y > high_y)
+        positions[i, 0] = np.minimum(np.maximum(x, low_x), high_x)
+        positions[i, 1] = np.minimum(np.maximum(y, low_y), high_y)
+
+
+@nb.njit(cache=True)
+def clip_out_of_step(positions, margin, low_x, high_y, step_height, outlet, keep):
+    """In place, for the backward-facing step (:meth:`partflow.mppm.step.StepGeometry.constrain`): y
+    clipped into ``[margin, high_y]``, x raised to ``low_x``, and a particle inside the step block
+    widened by ``margin`` put on its nearer face (up, or right when that is shorter); ``keep[i]``
+    False past ``outlet``."""
+    top = step_height + margin
+    for i in range(positions.shape[0]):
+        x = np.maximum(positions[i, 0], low_x)  # numpy's maximum and minimum: a NaN stays NaN
+        y = np.minimum(np.maximum(positions[i, 1], margin), high_y)
+        if (x < margin) & (y < top):
+            if top - y <= margin - x:
+                y = top
+            else:
+                x = margin
+        positions[i, 0] = x
+        positions[i, 1] = y
+        keep[i] = x < outlet
+
+
+@nb.njit(cache=True)
 def fill_blocked_cells(values, targets, sources):
     """In place on the flat cell array ``values``: in the order of ``targets``, each target takes the
     mean of ``values`` over its sources ``>= 0`` (:attr:`partflow.mppm.mesh.PressureMesh.blocked_fill_order`)."""
