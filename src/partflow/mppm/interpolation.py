@@ -34,10 +34,8 @@ def _weighted_columns(points: np.ndarray, values: np.ndarray, re: float, cells: 
                       out: np.ndarray) -> None:
     """Each column of ``values`` (``(n, k)``, sorted as ``cells``) by the seed's weighted average into
     ``out[:, k]`` (one kernel call per column)."""
-    column = np.empty(points.shape[0])
     for k in range(values.shape[1]):
-        weighted_interpolation(points, np.ascontiguousarray(values[:, k]), re, cells, column)
-        out[:, k] = column
+        weighted_interpolation(points, np.ascontiguousarray(values[:, k]), re, cells, out[:, k])
 
 
 def _quadratic_columns(points: np.ndarray, values: np.ndarray, re: float, cells: CellList,
@@ -121,15 +119,10 @@ def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.nd
     points, open_x, open_y = mesh.open_face_points
     count_x = int(open_x.sum())
     cells, sorted_values = _checked_cloud(positions, velocities, radius, mesh.lower, mesh.upper, pairs=True)
-    normal = np.empty(points.shape[0])
-    if kernel is _weighted_columns:  # one component per face: u at x-faces, v at y-faces
-        for k, part in enumerate((slice(0, count_x), slice(count_x, None))):
-            weighted_interpolation(points[part], np.ascontiguousarray(sorted_values[:, k]), radius, cells,
-                                   normal[part])
-    else:
-        both = np.empty((points.shape[0], 2))
-        kernel(points, sorted_values, radius, cells, both)
-        normal[:count_x], normal[count_x:] = both[:count_x, 0], both[count_x:, 1]
+    normal = np.empty((points.shape[0], 1))
+    for k, part in enumerate((slice(0, count_x), slice(count_x, None))):  # u at x-faces, v at y-faces
+        kernel(points[part], sorted_values[:, k:k + 1], radius, cells, normal[part])
+    normal = normal[:, 0]
     _check_covered(points, normal, radius)
     u_face = np.array(closed_u, dtype=float, copy=True)
     v_face = np.array(closed_v, dtype=float, copy=True)
