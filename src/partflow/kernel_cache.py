@@ -24,19 +24,25 @@ from __future__ import annotations
 
 import hashlib
 import os
+from collections.abc import Iterable
 from pathlib import Path
 
 STAMP_NAME = "partflow-kernels.sha256"
 NUMBA_SUFFIXES = (".nbi", ".nbc")
 
 
-def kernel_source_digest(root: Path) -> str:
-    """SHA-256 over the relative paths and contents of every ``impl/*.py`` file under ``root``."""
+def files_digest(root: Path, paths: Iterable[Path]) -> str:
+    """SHA-256 (hex) over the paths relative to ``root`` and the contents of ``paths``, in their order."""
     digest = hashlib.sha256()
-    for path in sorted(root.glob("**/impl/*.py")):
+    for path in paths:
         digest.update(path.relative_to(root).as_posix().encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()
+
+
+def kernel_source_digest(root: Path) -> str:
+    """:func:`files_digest` of every ``impl/*.py`` file under ``root``."""
+    return files_digest(root, sorted(root.glob("**/impl/*.py")))
 
 
 def _cache_directories(impl: Path) -> list[Path]:

@@ -9,9 +9,10 @@ report.
 from __future__ import annotations
 
 import functools
-import hashlib
 import subprocess
 from pathlib import Path
+
+from partflow.kernel_cache import files_digest
 
 PACKAGE = Path(__file__).resolve().parent
 #: The sub-packages whose sources decide an MPPM result bit for bit.
@@ -38,13 +39,10 @@ def git_revision(directory: Path, exclude: tuple[str, ...] = ()) -> str:
 
 
 def source_digest(packages: tuple[str, ...] = MPPM_SOURCES) -> str:
-    """First 12 hex digits of the SHA-256 over the ``*.py`` files of partflow's ``packages``."""
-    digest = hashlib.sha256()
-    for package in packages:
-        for path in sorted((PACKAGE / package).rglob("*.py")):
-            digest.update(path.relative_to(PACKAGE).as_posix().encode())
-            digest.update(path.read_bytes())
-    return digest.hexdigest()[:12]
+    """First 12 hex digits of :func:`~partflow.kernel_cache.files_digest` over the ``*.py`` files of
+    partflow's ``packages``."""
+    paths = [path for package in packages for path in sorted((PACKAGE / package).rglob("*.py"))]
+    return files_digest(PACKAGE, paths)[:12]
 
 
 @functools.cache
