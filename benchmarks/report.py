@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import statistics
 import sys
 from collections import defaultdict
 from datetime import UTC, datetime
@@ -26,6 +27,13 @@ def _machine(data: dict) -> list[str]:
             f"- python {info.get('python_version', platform.python_version())}; load average at report time: {load}",
             f"- git revision: {commit.get('id', 'unknown')[:10]}{' (dirty)' if commit.get('dirty') else ''}",
             f"- written {datetime.now(UTC).strftime('%Y-%m-%d %H:%M UTC')}"]
+
+
+def _method_of(row: dict) -> str:
+    """The particle method ("ps" or "sd") of a benchmark row, from its ``extra_info`` or else its test id
+    (the face-interpolation benchmarks keep their interpolation method under "method")."""
+    ids = row["name"].split("[")[1].rstrip("]").split("-") if "[" in row["name"] else []
+    return next((m for m in (row["extra_info"].get("method"), *ids) if m in ("ps", "sd")), "")
 
 
 def _ratio_section(rows: list[dict]) -> list[str]:
@@ -51,8 +59,7 @@ def _ratio_section(rows: list[dict]) -> list[str]:
     cavity: dict[int, dict[str, float]] = defaultdict(dict)
     for r in rows:
         if r["name"].split("[")[0] == "test_diffusion_operator":
-            method = r["name"].split("[")[1].split("-")[0]
-            cavity[int(r["extra_info"].get("threads", 1))][method] = r["stats"]["median"]
+            cavity[int(r["extra_info"].get("threads", 1))][_method_of(r)] = r["stats"]["median"]
     ratios = [f"{t} thread{'s' if t > 1 else ''}: PS {1e3 * m['ps']:.2f} ms, SD {1e3 * m['sd']:.2f} ms, "
               f"SD/PS {m['sd'] / m['ps']:.2f}" for t, m in sorted(cavity.items()) if {"ps", "sd"} <= set(m)]
     if ratios:
@@ -74,8 +81,7 @@ def _pooled_full_steps(rows: list[dict]) -> list[dict]:
         if base not in FULL_STEPS:
             continue
         extra, stats = r["extra_info"], r["stats"]
-        ids = r["name"].split("[")[1].rstrip("]").split("-")
-        method = extra.get("method") or next(p for p in ids if p in ("ps", "sd"))  # older files: from the id
+        method = _method_of(r)
         threads = int(extra.get("threads", 1))
         name = f"{base}[{method}-threads{threads}]"
         key = (name, extra.get("omp_wait_policy", ""))
@@ -85,10 +91,7 @@ def _pooled_full_steps(rows: list[dict]) -> list[dict]:
         entry["data"] += stats.get("data") or [stats["median"], stats["min"]]
         entry["block_medians"].append(stats["median"])
     for entry in pooled.values():
-        data = sorted(entry["data"])
-        middle = len(data) // 2
-        entry["median"] = data[middle] if len(data) % 2 else 0.5 * (data[middle - 1] + data[middle])
-        entry["min"] = data[0]
+        entry["median"], entry["min"] = statistics.median(entry["data"]), min(entry["data"])
     return list(pooled.values())
 
 
@@ -136,8 +139,7 @@ def _step_parts_section(rows: list[dict]) -> list[str]:
         base, extra = r["name"].split("[")[0], r["extra_info"]
         if base in FULL_STEPS or (base == "test_face_interpolation" and extra.get("method") != "weighted"):
             continue
-        method = r["name"].split("[")[1].rstrip("]").split("-")[0] if "[" in r["name"] else ""
-        medians[base, method, int(extra.get("threads", 1))] = r["stats"]["median"]
+        medians[base, _method_of(r), int(extra.get("threads", 1))] = r["stats"]["median"]
     for entry in _pooled_full_steps(rows):
         medians[entry["base"], entry["method"], int(entry["extra"].get("threads", 1))] = entry["median"]
     lines = []
