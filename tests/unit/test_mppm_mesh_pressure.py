@@ -107,3 +107,24 @@ def test_open_face_points_are_the_open_face_centres_and_read_only():
     for array in (points, open_x, open_y, mesh.blocked):
         with pytest.raises(ValueError):
             array[0] = 0
+
+
+def test_correct_is_the_masked_face_formula_bit_for_bit():
+    """The numba face correction does the arithmetic of the array formula
+    ``u* - (dt/rho) * ((p_E - p_P)/dx)`` on the open faces of a mesh with a step, and copies the rest."""
+    blocked = np.zeros((20, 9), dtype=bool)
+    blocked[:6, :4] = True
+    mesh = PressureMesh(20, 9, (-1.0, 0.0), (3.0, 1.3), blocked=blocked)
+    rng = np.random.default_rng(11)
+    u, v = rng.normal(size=(21, 9)), rng.normal(size=(20, 10))
+    pressure = rng.normal(size=(20, 9))
+    u_new, v_new = PressureSolver(mesh).correct(u, v, pressure, 0.037, rho=1.3)
+    open_x, open_y = mesh.open_x_faces(), mesh.open_y_faces()
+    grad_x, grad_y = np.zeros_like(u), np.zeros_like(v)
+    grad_x[1:-1] = (pressure[1:] - pressure[:-1]) / mesh.dx
+    grad_y[:, 1:-1] = (pressure[:, 1:] - pressure[:, :-1]) / mesh.dy
+    u_ref, v_ref = u.copy(), v.copy()
+    u_ref[open_x] -= 0.037 / 1.3 * grad_x[open_x]
+    v_ref[open_y] -= 0.037 / 1.3 * grad_y[open_y]
+    assert u_new.tobytes() == u_ref.tobytes() and v_new.tobytes() == v_ref.tobytes()
+    assert not np.shares_memory(u_new, u) and not np.shares_memory(v_new, v)

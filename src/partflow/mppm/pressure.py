@@ -26,6 +26,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from partflow.errors import InvalidArgumentError
+from partflow.mppm.impl.kernels import corrected_face_velocities
 from partflow.mppm.mesh import PressureMesh
 from partflow.validation import check_choice, check_finite_array, check_real
 
@@ -98,18 +99,15 @@ class PressureSolver:
                 rho: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         """Face velocities after the correction ``u_e = u_e* - (dt/rho)(p_E - p_P)/dx`` on open faces."""
         mesh = self.mesh
-        u_new = check_finite_array("u_face", u_face, shape=(mesh.nx + 1, mesh.ny)).copy()
-        v_new = check_finite_array("v_face", v_face, shape=(mesh.nx, mesh.ny + 1)).copy()
-        check_finite_array("pressure", pressure, shape=(mesh.nx, mesh.ny))
+        u_star = check_finite_array("u_face", u_face, shape=(mesh.nx + 1, mesh.ny))
+        v_star = check_finite_array("v_face", v_face, shape=(mesh.nx, mesh.ny + 1))
+        p = check_finite_array("pressure", pressure, shape=(mesh.nx, mesh.ny))
         check_real("dt", dt, low=0.0, low_open=True)
         check_real("rho", rho, low=0.0, low_open=True)
         _, open_x, open_y = mesh.open_face_points
-        grad_x = np.zeros_like(u_face)
-        grad_x[1:-1] = (pressure[1:] - pressure[:-1]) / mesh.dx
-        grad_y = np.zeros_like(v_face)
-        grad_y[:, 1:-1] = (pressure[:, 1:] - pressure[:, :-1]) / mesh.dy
-        u_new[open_x] -= dt / rho * grad_x[open_x]
-        v_new[open_y] -= dt / rho * grad_y[open_y]
+        u_new = np.empty(u_star.shape)
+        v_new = np.empty(v_star.shape)
+        corrected_face_velocities(u_star, v_star, p, open_x, open_y, dt / rho, mesh.dx, mesh.dy, u_new, v_new)
         return u_new, v_new
 
     def project(self, u_face: np.ndarray, v_face: np.ndarray, dt: float,

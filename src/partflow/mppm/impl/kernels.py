@@ -1,4 +1,5 @@
-"""Numba kernels of MPPM: particle-to-point interpolation and the bilinear pressure gradient.
+"""Numba kernels of MPPM: particle-to-point interpolation, the projection's face correction and the
+bilinear pressure gradient.
 
 Interpolation (seed slide "Pressure equation", facial velocity interpolation):
 
@@ -321,3 +322,24 @@ def bilinear_gradient(points, padded, lower, dx, dy, out):
         p_ne = padded[i + 1, j + 1]
         out[m, 0] = ((p_e - p_p) * (1.0 - eta) + (p_ne - p_n) * eta) / dx
         out[m, 1] = ((p_n - p_p) * (1.0 - xi) + (p_ne - p_e) * xi) / dy
+
+
+@nb.njit(cache=True, parallel=True)
+def corrected_face_velocities(u_face, v_face, pressure, open_x, open_y, factor, dx, dy, u_out, v_out):
+    """The projection's face correction (seed slide "Pressure equation") into ``u_out``, ``v_out``:
+    ``u_e = u_e* - factor (p_E - p_P)/dx`` on the open x-faces, ``v_n = v_n* - factor (p_N - p_P)/dy``
+    on the open y-faces (``factor = dt/rho``), every other face copied (the outer box faces are
+    closed: they have one cell only)."""
+    nx, ny = pressure.shape
+    for i in nb.prange(nx + 1):
+        for j in range(ny):
+            u = u_face[i, j]
+            if 0 < i < nx and open_x[i, j]:
+                u -= factor * ((pressure[i, j] - pressure[i - 1, j]) / dx)
+            u_out[i, j] = u
+    for i in nb.prange(nx):
+        for j in range(ny + 1):
+            v = v_face[i, j]
+            if 0 < j < ny and open_y[i, j]:
+                v -= factor * ((pressure[i, j] - pressure[i, j - 1]) / dy)
+            v_out[i, j] = v
