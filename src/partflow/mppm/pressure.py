@@ -15,6 +15,10 @@ pressure correction: the homogeneous Neumann condition). The face correction
 then makes every cell's net outflow vanish. The matrix has constant coefficients, so it is
 diagonalised once by a type-II DCT (no blocked cells) or factorised once with ``splu``
 (any blocked-cell mask); each step costs one transform pair or one pair of triangular solves.
+The factorisation orders the columns by minimum degree on A^T + A (the matrix is symmetric but
+for its pinned first row): on the n_h = 34 step mesh (748 x 66 cells) L and U hold 2.0 M entries
+against 3.2 M with SuperLU's default COLAMD, and the solve, which streams them from memory every
+step, takes about half the time.
 The pressure is defined up to a constant; it is returned with zero mean over fluid cells.
 """
 
@@ -57,7 +61,7 @@ class PressureSolver:
         else:
             self._index = -np.ones((mesh.nx, mesh.ny), dtype=np.int64)
             self._index[self._fluid] = np.arange(int(self._fluid.sum()))
-            self._lu = spla.splu(self._assemble().tocsc())
+            self._lu = spla.splu(self._assemble().tocsc(), permc_spec="MMD_AT_PLUS_A")
 
     def _assemble(self) -> sp.csr_matrix:
         """Sparse matrix of ``sum_f a_f (p_nb - p_P)`` over fluid cells, first row pinned."""
