@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import scipy.sparse.linalg as spla
 
 from partflow.errors import InvalidArgumentError
 from partflow.mppm.mesh import PressureMesh
@@ -46,6 +47,16 @@ def test_blocked_cells_use_splu_and_project():
     assert np.abs(mesh.divergence(u_new, v_new)[mesh.fluid]).max() < 1e-12
     assert np.all(u_new[~mesh.open_x_faces()] == u[~mesh.open_x_faces()])
 
+
+
+def test_step_factorisation_fills_less_than_colamd():
+    """The minimum-degree ordering on A^T + A keeps L + U of a step mesh (n_h = 17: 374 x 33 cells,
+    the 34 x 16 cells below the inlet channel blocked) well below SuperLU's default COLAMD fill."""
+    blocked = np.zeros((374, 33), dtype=bool)
+    blocked[:34, :16] = True
+    solver = PressureSolver(PressureMesh(374, 33, (-2.0, 0.0), (20.0, 1.94), blocked=blocked))
+    colamd = spla.splu(solver._assemble().tocsc(), permc_spec="COLAMD")
+    assert solver._lu.L.nnz + solver._lu.U.nnz < 0.8 * (colamd.L.nnz + colamd.U.nnz)
 
 def test_second_order_pressure_for_a_smooth_source():
     errors = []
