@@ -151,3 +151,16 @@ def test_step_full_step(benchmark, evolved_steps, block, method, threads):
     benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, method=method,
                                 case="step n_h 34", block=block)
     benchmark.pedantic(stepper.advance, args=(state,), rounds=2, iterations=1, warmup_rounds=1)
+
+
+def test_step_pressure_solve(benchmark, evolved_steps):
+    """The projection on the step's blocked-cell mesh (748 x 66 cells): one pair of triangular solves of
+    the factorisation made once, plus the face correction."""
+    stepper, state = evolved_steps["sd"]
+    solver = stepper.pressure_solver
+    u, v = state.u_face + 0.01, state.v_face.copy()
+    closed_x = ~solver.mesh.open_x_faces()
+    u[closed_x] = state.u_face[closed_x]
+    benchmark.extra_info.update(cells=int(solver.mesh.fluid.sum()))
+    result = benchmark.pedantic(solver.project, args=(u, v, 0.5 / 34 / 1.5), rounds=20, iterations=1, warmup_rounds=1)
+    assert np.abs(solver.mesh.divergence(result[1], result[2])[solver.mesh.fluid]).max() < 1e-10
