@@ -48,7 +48,6 @@ def test_blocked_cells_use_splu_and_project():
     assert np.all(u_new[~mesh.open_x_faces()] == u[~mesh.open_x_faces()])
 
 
-
 def test_step_factorisation_fills_less_than_colamd():
     """The minimum-degree ordering on A^T + A keeps L + U of a step mesh (n_h = 17: 374 x 33 cells,
     the 34 x 16 cells below the inlet channel blocked) well below SuperLU's default COLAMD fill."""
@@ -57,6 +56,7 @@ def test_step_factorisation_fills_less_than_colamd():
     solver = PressureSolver(PressureMesh(374, 33, (-2.0, 0.0), (20.0, 1.94), blocked=blocked))
     colamd = spla.splu(solver._assemble().tocsc(), permc_spec="COLAMD")
     assert solver._lu.L.nnz + solver._lu.U.nnz < 0.8 * (colamd.L.nnz + colamd.U.nnz)
+
 
 def test_second_order_pressure_for_a_smooth_source():
     errors = []
