@@ -17,6 +17,7 @@ from partflow.mppm.cavity import CavityCase, setup
 from partflow.mppm.controller import run
 from partflow.mppm.interpolation import face_velocities
 from partflow.mppm.particles import manage_particles
+from partflow.mppm.pressure import PressureSolver
 from partflow.mppm.solver import Settings
 from partflow.mppm.walls import keep_inside
 
@@ -153,14 +154,16 @@ def test_step_full_step(benchmark, evolved_steps, block, method, threads):
     benchmark.pedantic(stepper.advance, args=(state,), rounds=2, iterations=1, warmup_rounds=1)
 
 
-def test_step_pressure_solve(benchmark, evolved_steps):
-    """The projection on the step's blocked-cell mesh (748 x 66 cells): one pair of triangular solves of
-    the factorisation made once, plus the face correction."""
+@pytest.mark.parametrize("method", ["schur", "splu"])
+def test_step_pressure_solve(benchmark, evolved_steps, method):
+    """The projection on the step's blocked-cell mesh (748 x 66 cells), face correction included, by the
+    solver a step uses ("schur": two DCT rectangles, one transform pair each, and a 35 x 35 triangular
+    pair) and by the sparse factorisation of the assembled matrix ("splu": a pair of triangular solves)."""
     stepper, state = evolved_steps["sd"]
-    solver = stepper.pressure_solver
+    solver = PressureSolver(stepper.pressure_solver.mesh, method)
     u, v = state.u_face + 0.01, state.v_face.copy()
     closed_x = ~solver.mesh.open_x_faces()
     u[closed_x] = state.u_face[closed_x]
-    benchmark.extra_info.update(cells=int(solver.mesh.fluid.sum()))
+    benchmark.extra_info.update(cells=int(solver.mesh.fluid.sum()), method=method)
     result = benchmark.pedantic(solver.project, args=(u, v, 0.5 / 34 / 1.5), rounds=20, iterations=1, warmup_rounds=1)
     assert np.abs(solver.mesh.divergence(result[1], result[2])[solver.mesh.fluid]).max() < 1e-10

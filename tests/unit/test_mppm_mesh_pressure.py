@@ -1,4 +1,4 @@
-"""Pressure mesh and the five-point pressure equation (DCT and cached splu)."""
+"""Pressure mesh and the five-point pressure equation (DCT, two-rectangle Schur complement, cached splu)."""
 
 import numpy as np
 import pytest
@@ -36,16 +36,50 @@ def test_dct_and_splu_agree():
     assert np.abs(p_dct - p_lu).max() < 1e-10
 
 
-def test_blocked_cells_use_splu_and_project():
+def _blocked_mesh(corner: bool) -> PressureMesh:
+    """16 x 8 cells with a 5 x 3 block in the lower-left corner, or (``corner=False``) one cell
+    higher, so that a channel of fluid runs below it."""
     blocked = np.zeros((16, 8), dtype=bool)
-    blocked[:5, :3] = True
-    mesh = PressureMesh(16, 8, upper=(2.0, 1.0), blocked=blocked)
+    blocked[:5, 0 if corner else 1:3 if corner else 4] = True
+    return PressureMesh(16, 8, upper=(2.0, 1.0), blocked=blocked)
+
+
+@pytest.mark.parametrize(("corner", "method"), [(True, "schur"), (False, "splu")])
+def test_blocked_cells_pick_their_method_and_project(corner, method):
+    """"auto" takes the Schur complement of two DCT rectangles for a corner block (the step) and the
+    sparse factorisation for any other mask; either projection leaves no divergence in fluid cells
+    and keeps the closed faces."""
+    mesh = _blocked_mesh(corner)
     solver = PressureSolver(mesh)
-    assert solver.method == "splu"
+    assert solver.method == method
     u, v = random_faces(mesh, np.random.default_rng(5))
-    _, u_new, v_new = solver.project(u, v, 0.1)
+    pressure, u_new, v_new = solver.project(u, v, 0.1)
     assert np.abs(mesh.divergence(u_new, v_new)[mesh.fluid]).max() < 1e-12
     assert np.all(u_new[~mesh.open_x_faces()] == u[~mesh.open_x_faces()])
+    assert np.all(pressure[mesh.blocked] == 0.0) and abs(pressure[mesh.fluid].mean()) < 1e-12
+
+
+@pytest.mark.parametrize("shape", [(198, 17, 18, 8), (40, 12, 3, 11), (9, 30, 8, 1), (30, 9, 1, 4)])
+def test_schur_and_splu_agree_on_corner_blocks(shape):
+    """The two-rectangle Schur complement solves the same equations as the factorisation of the
+    assembled matrix: on the n_h = 9 step mesh (198 x 17 cells, 18 x 8 blocked) and on blocks one
+    cell thin or one cell short of the far walls, with non-square cells."""
+    nx, ny, nu, ns = shape
+    blocked = np.zeros((nx, ny), dtype=bool)
+    blocked[:nu, :ns] = True
+    mesh = PressureMesh(nx, ny, (-1.0, 0.0), (3.0, 1.1), blocked=blocked)
+    u, v = random_faces(mesh, np.random.default_rng(nx))
+    netflow = mesh.divergence(u, v)
+    p_schur = PressureSolver(mesh, "schur").solve(netflow, 0.02)
+    p_lu = PressureSolver(mesh, "splu").solve(netflow, 0.02)
+    assert np.abs(p_schur - p_lu).max() < 1e-10 * np.abs(p_lu).max()
+
+
+def test_schur_needs_a_corner_block():
+    with pytest.raises(InvalidArgumentError, match="lower-left corner"):
+        PressureSolver(_blocked_mesh(False), "schur")
+    with pytest.raises(InvalidArgumentError, match="lower-left corner"):
+        PressureSolver(PressureMesh(8, 8), "schur")
 
 
 def test_step_factorisation_fills_less_than_colamd():
@@ -53,7 +87,7 @@ def test_step_factorisation_fills_less_than_colamd():
     the 34 x 16 cells below the inlet channel blocked) well below SuperLU's default COLAMD fill."""
     blocked = np.zeros((374, 33), dtype=bool)
     blocked[:34, :16] = True
-    solver = PressureSolver(PressureMesh(374, 33, (-2.0, 0.0), (20.0, 1.94), blocked=blocked))
+    solver = PressureSolver(PressureMesh(374, 33, (-2.0, 0.0), (20.0, 1.94), blocked=blocked), "splu")
     colamd = spla.splu(solver._assemble().tocsc(), permc_spec="COLAMD")
     assert solver._lu.L.nnz + solver._lu.U.nnz < 0.8 * (colamd.L.nnz + colamd.U.nnz)
 

@@ -94,7 +94,7 @@ def study_fv(ctx: StudyContext) -> StudyResult:
                                 abs(outflow - inflow) / inflow, 0.0, 1e-12,
                                 "the outflow is rescaled to the inflow every step (global mass balance)"))
             checks.append(Check("step_fv", f"Re {re} n_h {n}: max |div u| of the final field", divergence, 0.0, 1e-9,
-                                "the projection makes every cell's net outflow vanish (splu to round-off)"))
+                                "the projection makes every cell's net outflow vanish (a direct solve, to round-off)"))
         finest, coarse = meshes[-1], meshes[-2]
         checks.append(Check("step_fv", f"Re {re}: |x1/S - Armaly| / Armaly on n_h = {finest}",
                             abs(_relative(values[finest], armaly_at(re))), 0.0, BAND,

@@ -7,8 +7,8 @@ in time,
 
     u* = u^n + dt [ -div(u u)^n + nu lap(u^n) ],   lap p = (1/dt) div u*,   u^{n+1} = u* - dt grad p,
 
-with the same five-point pressure equation and its sparse factorisation (:class:`PressureSolver`,
-built once). Boundary values:
+with the same five-point pressure equation and its solver (:class:`PressureSolver`, set up once: the
+Schur complement of two DCT rectangles for the step's corner block). Boundary values:
 
 - faces with one fluid neighbour cell (walls, the step face, the inlet) carry their prescribed
   normal velocity: zero, or the parabolic inflow on the inlet faces;
