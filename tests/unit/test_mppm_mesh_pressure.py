@@ -59,11 +59,12 @@ def test_blocked_cells_pick_their_method_and_project(corner, method):
     assert np.all(pressure[mesh.blocked] == 0.0) and abs(pressure[mesh.fluid].mean()) < 1e-12
 
 
-@pytest.mark.parametrize("shape", [(198, 17, 18, 8), (40, 12, 3, 11), (9, 30, 8, 1), (30, 9, 1, 4)])
+@pytest.mark.parametrize("shape", [(198, 17, 18, 8), (40, 12, 3, 11), (9, 30, 8, 1), (30, 9, 1, 4), (12, 6, 4, 5)])
 def test_schur_and_splu_agree_on_corner_blocks(shape):
     """The two-rectangle Schur complement solves the same equations as the factorisation of the
     assembled matrix: on the n_h = 9 step mesh (198 x 17 cells, 18 x 8 blocked) and on blocks one
-    cell thin or one cell short of the far walls, with non-square cells."""
+    cell thin or one cell short of the far walls (down to an interface of one face), with non-square
+    cells."""
     nx, ny, nu, ns = shape
     blocked = np.zeros((nx, ny), dtype=bool)
     blocked[:nu, :ns] = True

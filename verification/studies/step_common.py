@@ -43,9 +43,11 @@ SETUP_MPPM = ("1 fluid particle per pressure cell on a regular lattice (no jitte
               "dt = 0.5 h_p / max(1.5, max|u|); semi-implicit diffusion; particles kept >= 0.5 h_p from walls and from "
               "each other, at most 2 per lattice cell, empty lattice cells of the fluid refilled with the quadratic "
               "least-squares interpolation of the neighbours' velocities (this injects the inflow), particles within "
-              "0.5 h_p of the outlet removed; face velocities by the seed's weighted average")
+              "0.5 h_p of the outlet removed; face velocities by the seed's weighted average; the pressure equation "
+              "solved directly (the Schur complement of two DCT-diagonalised rectangles, set up once)")
 SETUP_FV = ("staggered MAC mesh with the step's cells blocked, central differences, explicit Euler + projection "
-            f"(sparse LU once), dt = min(0.5 h/|u|, 0.2 h^2/nu, nu/|u|^2), to max|du/dt| < {FV_TOLERANCE:g} or t_end")
+            "(the same direct pressure solve), dt = min(0.5 h/|u|, 0.2 h^2/nu, nu/|u|^2), "
+            f"to max|du/dt| < {FV_TOLERANCE:g} or t_end")
 
 
 def armaly() -> tuple[np.ndarray, np.ndarray, list[str]]:

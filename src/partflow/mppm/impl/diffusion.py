@@ -197,8 +197,9 @@ def _components(which, side_by_side, it, b, rtol, diag_inv, r_hat, r, p, v, t, x
 
 
 @nb.njit(cache=True)
-def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, iterations):
-    """Jacobi-preconditioned BiCGSTAB for ``(I - a L_ff) x[k] = b[k]``, both components in lockstep.
+def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, y, r, rtol, maxiter, iterations):
+    """Jacobi-preconditioned BiCGSTAB for ``(I - a L_ff) x[k] = b[k]``, both components in lockstep,
+    from ``r = (I - a L_ff) x`` (``y``: ``x`` padded with zero wall entries, as :func:`_setup` leaves them).
 
     Each component keeps its own scalars and stops on its own (``iterations[k]``: its iteration
     count, -1 if it did not converge); its arithmetic is that of a solo solve, and from
@@ -208,14 +209,10 @@ def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, itera
     no test for wall columns.
     """
     n = indptr.size - 1
-    r = np.empty((2, nf))
-    y = np.zeros((2, n))
     z = np.zeros((2, n))
     p = np.zeros((2, nf))
     v = np.zeros((2, nf))
     t = np.empty((2, nf))
-    y[:, :nf] = x
-    _apply(indptr, indices, data, nf, a, y, r)
     tol = np.empty(2)
     rho = np.ones(2)
     alpha = np.ones(2)
@@ -242,12 +239,14 @@ def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, itera
 
 
 @nb.njit(cache=True, parallel=True)
-def _setup(indptr, indices, data, nf, values, a):
+def _setup(indptr, indices, data, nf, values, a, y):
     """One pass over the fluid rows (in parallel; each row's sums keep their order):
-    ``1 / (1 - a L_ii)`` and the right-hand sides ``b_k = u_k + a L_fw u_w,k`` of both components
-    (rows of ``b``)."""
+    ``1 / (1 - a L_ii)``, the right-hand sides ``b_k = u_k + a L_fw u_w,k`` of both components
+    (rows of ``b``) and ``(I - a L_ff) y_k`` for the initial guess ``y`` (``(2, n)``, zero wall
+    entries), each row read from memory once for all three."""
     diag_inv = np.empty(nf)
     b = np.empty((2, nf))
+    product = np.empty((2, nf))
     for i in nb.prange(nf):
         d = 1.0
         acc0 = 0.0
@@ -262,7 +261,10 @@ def _setup(indptr, indices, data, nf, values, a):
         diag_inv[i] = 1.0 / d
         b[0, i] = values[i, 0] + a * acc0
         b[1, i] = values[i, 1] + a * acc1
-    return diag_inv, b
+        s0, s1 = _row_dots(indptr, indices, data, i, y)
+        product[0, i] = y[0, i] - a * s0
+        product[1, i] = y[1, i] - a * s1
+    return diag_inv, b, product
 
 
 @nb.njit(cache=True)
@@ -274,10 +276,12 @@ def implicit_diffusion(indptr, indices, data, nf, values, a, rtol, maxiter, out)
     Returns the larger iteration count of the two components (-1 if one broke down, a zero or
     non-finite ``r_hat . v`` or ``rho``, or did not converge).
     """
-    diag_inv, b = _setup(indptr, indices, data, nf, values, a)
     x = np.ascontiguousarray(out.T)
+    y = np.zeros((2, indptr.size - 1))
+    y[:, :nf] = x
+    diag_inv, b, r = _setup(indptr, indices, data, nf, values, a, y)
     iterations = np.empty(2, dtype=np.int64)
-    _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, rtol, maxiter, iterations)
+    _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, y, r, rtol, maxiter, iterations)
     out[:, :] = x.T
     return -1 if iterations.min() < 0 else iterations.max()
 
