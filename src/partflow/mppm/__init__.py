@@ -2,7 +2,7 @@
 
 Velocity particles move with the flow (no convection term); a Cartesian pressure mesh enforces
 continuity by the projection method. Modules: :mod:`mesh` (pressure mesh, blocked cells),
-:mod:`pressure` (five-point equation, factorised once), :mod:`interpolation` (particle -> face,
+:mod:`pressure` (five-point equation, set up once per mesh), :mod:`interpolation` (particle -> face,
 bilinear pressure gradient -> particle), :mod:`walls`, :mod:`particles` (seeding, management),
 :mod:`time_stepping`, :mod:`solver` (one step), :mod:`controller` (a run: time loop, checkpoints,
 resume), :mod:`cavity` (the lid-driven cavity case), :mod:`step` (the backward-facing step) and

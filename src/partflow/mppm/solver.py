@@ -9,7 +9,7 @@ One step from ``(r^n, u^n)``:
    preconditioner on the assembled sparse operator); then ``r* = r^n + dt u*``;
 2. face velocities ``u_e*, v_n*`` by the weighted interpolation (``Settings.face_interpolation``),
    wall faces at the wall velocity;
-   the five-point pressure equation (factorised once, :class:`PressureSolver`);
+   the five-point pressure equation (set up once per mesh, :class:`PressureSolver`);
 3. final step with the bilinear pressure gradient at each particle:
    ``u^{n+1} = u* - dt grad(p)/rho``, ``r^{n+1} = r* - dt^2 grad(p)/rho``;
 4. particles kept inside the box and managed (:func:`manage_particles`), then sorted by cell.
