@@ -147,11 +147,11 @@ def evolved_steps():
 @pytest.mark.parametrize("block", range(BLOCKS), ids=lambda b: f"block{b}")
 def test_step_full_step(benchmark, evolved_steps, block, method, threads):
     """One MPPM step of the backward-facing step (inflow injection, outlet removal, blocked-cell pressure
-    mesh), in blocks as :func:`test_full_step` (2 rounds per block)."""
+    mesh), in blocks as :func:`test_full_step`."""
     stepper, state = evolved_steps[method][0], copy.deepcopy(evolved_steps[method][1])
     benchmark.extra_info.update(particles=int(state.positions.shape[0]), threads=threads, method=method,
                                 case="step n_h 34", block=block)
-    benchmark.pedantic(stepper.advance, args=(state,), rounds=2, iterations=1, warmup_rounds=1)
+    benchmark.pedantic(stepper.advance, args=(state,), rounds=BLOCK_ROUNDS, iterations=1, warmup_rounds=1)
 
 
 @pytest.mark.parametrize("method", ["schur", "splu"])

@@ -18,6 +18,7 @@ from partflow.fv.mac import MACResult  # noqa: E402
 from partflow.io import load_checkpoint, save_checkpoint  # noqa: E402
 from partflow.mppm.controller import describe_provenance, load_state  # noqa: E402
 from partflow.mppm.solver import State, Stepper  # noqa: E402
+from partflow.provenance import code_provenance  # noqa: E402
 
 
 def relative_l2(approx: np.ndarray, exact: np.ndarray) -> float:
@@ -110,8 +111,10 @@ def provenance_note(runs: dict[str, State]) -> str:
     for label, state in runs.items():
         groups.setdefault(describe_provenance(state, steps=False), []).append(label)
     text = "; ".join(f"{', '.join(labels)}: {code}" for code, labels in groups.items())
+    current = code_provenance()
     return ("Code that computed the MPPM runs (recorded in their checkpoints; 'not recorded' for steps written "
-            f"before checkpoints kept it): {text}.\n")
+            f"before checkpoints kept it): {text}. This report's code: revision {current['revision']}, solver "
+            f"sources {current['solver']}.\n")
 
 
 MAC_FIELDS = ("u_face", "v_face", "pressure")
