@@ -54,7 +54,10 @@ X1_NOTE = ("x1 from the particle velocities sampled by the quadratic least-squar
            "the faster interior next to a wall (the x1/S history uses it); 'faces, mean/std last 1/4': that history's "
            "mean and standard deviation over the last quarter of the run (where no reattachment is found, left out): "
            "in a run that has reached its steady state, the size of the unsteadiness that the moving cloud leaves; "
-           "otherwise it includes the remaining drift.")
+           "otherwise it includes the remaining drift. The mesh-change target is checked on the end values and on "
+           "these late means: an end value is one sample of a fluctuating x1, and two runs whose pressure differs "
+           "only in round-off (1e-11) ended 1.2 % apart on n_h = 17 at Re 389 (8.05 and 8.15) while their late means "
+           "agreed to 0.2 %.")
 END_NOTE = (f"runs are continued to t = {STEADY_END:g} where the FV reference on the same mesh is not steady at "
             "t = 100 (Armaly measured the steady flow; the FV table shows x1/S still growing after t = 100 at Re 389)")
 PS_NOTE = (" (PS is not run on n_h = 34: each such run to t = 100 takes about an hour of this shared 2-core machine, "
@@ -160,6 +163,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
     for re in ctx.cases(reynolds, "step MPPM"):
         histories = {}
         values: dict[tuple[str, int], float] = {}
+        late_means: dict[tuple[str, int], float] = {}
         for n in meshes:
             end = mppm_end_time(root, n, re, t_end)
             for method in plan[n]:
@@ -172,6 +176,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 values[method, n] = sep.x1
                 fv = fv_run(root, n, re, t_end=end).separation.x1
                 late_mean, late_std = _late_statistics(history, MONITOR)
+                late_means[method, n] = late_mean
                 steps_per_s = state.step / state.wall_seconds if state.wall_seconds > 0 else math.nan
                 mean_particles = float(history[:, PARTICLES].mean()) if len(history) else math.nan
                 at_seed_end = {f"x1/S at t = {t_end:g}": mppm_separation(*seed_end[:2], n).x1} if ctx.full else {}
@@ -207,6 +212,14 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
             checks.append(Check("step_mppm", f"SD Re {re}: x1/S change n_h {meshes[-2]} -> {finest}",
                                 abs(_relative(values["sd", finest], values["sd", meshes[-2]])), 0.0, MESH_CHANGE,
                                 "issue 4 target: below 3 % between the two finest meshes", target=True))
+            checks.append(Check("step_mppm", f"SD Re {re}: time mean of x1/S from faces, last 1/4, change "
+                                f"n_h {meshes[-2]} -> {finest}",
+                                abs(_relative(late_means["sd", finest], late_means["sd", meshes[-2]])), 0.0,
+                                MESH_CHANGE, "the same 3 % target on a statistic that the cloud's unsteadiness does "
+                                "not blur: x1 fluctuates in time (std up to 1.2 % of x1 on n_h = 17 at Re 389), so "
+                                "two end values differ by that noise as well as by the mesh; the history's mean "
+                                "over the last quarter differed by 0.2 % between two runs that differ only in "
+                                "round-off", target=True))
         x1_plot = plot_history(ctx.figure_dir / f"step_x1_history_re{re}.png", histories, MONITOR, "x1/S")
         count_plot = plot_history(ctx.figure_dir / f"step_particles_history_re{re}.png", histories, PARTICLES,
                                   "particles")
