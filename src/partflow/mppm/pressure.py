@@ -1,4 +1,4 @@
-"""The five-point pressure equation of MPPM, factorised once per mesh.
+"""The five-point pressure equation of MPPM, set up once per mesh.
 
 Seed slide "Pressure equation" (with the coefficients of E/W and N/S as the derivation from
 slide "Pressure mesh" gives them; the slide prints ``dy/dx`` on ``p_N`` and ``dx/dy`` on ``p_W``,
@@ -27,8 +27,9 @@ once per mesh (``method``):
 
   with ``T = E^T L^+ E`` (diagonal in the DCT basis across the interface) and ``t`` the interface
   traces of ``L^+ r``. A source on one column of cells has a rank-one transform, so a step costs
-  one transform pair per rectangle: on the n_h = 34 step mesh (748 x 66 cells) about 1 ms against
-  3-6 ms for the triangular solves of the sparse factorisation.
+  one transform pair per rectangle: on the n_h = 34 step mesh (748 x 66 cells) the projection takes
+  1.4-1.8 ms against 2.7-5.1 ms with the triangular solves of the sparse factorisation (benchmark
+  ``test_step_pressure_solve``).
 * ``"splu"`` (any blocked-cell mask): factorised once with SuperLU; a step costs one pair of
   triangular solves. The columns are ordered by minimum degree on A^T + A (the matrix is symmetric
   but for its pinned first row): on the step mesh above L and U hold 2.0 M entries against 3.2 M
@@ -100,7 +101,7 @@ class _CornerSchur:
         self._cy_a = _dct_matrix(m)
         self._cx_b = np.ascontiguousarray(_dct_matrix(nx - nu)[:, 0])
         self._cy_b = np.ascontiguousarray(_dct_matrix(ny)[:, ns:])  # B's rows that face A
-        # T = E^T L^+ E: the interface response to interface sources, diagonal in the DCT basis across
+        # T = E^T L^+ E, the interface response to interface sources: diagonal in each rectangle's y-DCT basis
         d_a = self._cx_a ** 2 @ self._inverse_a
         d_b = self._cx_b ** 2 @ self._inverse_b
         response = self._cy_a.T @ (d_a[:, None] * self._cy_a) + self._cy_b.T @ (d_b[:, None] * self._cy_b)
