@@ -111,9 +111,9 @@ class _CornerSchur:
         system[m, :m] = 1.0
         self._factors = scipy.linalg.lu_factor(system)
 
-    def solve(self, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(p_A, p_B)`` of ``sum_f a_f (p_nb - p_P) = rhs`` (``rhs`` on the whole ``nx x ny`` mesh),
-        up to one common constant."""
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """The pressure ``(nx, ny)`` of ``sum_f a_f (p_nb - p_P) = rhs``, zero in the blocked cells and
+        with zero mean over the fluid cells."""
         nu, ns = self._nu, self._ns
         r_a, r_b = rhs[:nu, ns:], rhs[nu:, :]
         y_a = scipy.fft.dctn(r_a, type=2, norm="ortho") * self._inverse_a
@@ -124,8 +124,13 @@ class _CornerSchur:
         q, level = solution[:-1], solution[-1]
         y_a -= np.outer(self._cx_a, self._cy_a @ q) * self._inverse_a
         y_b += np.outer(self._cx_b, self._cy_b @ q) * self._inverse_b
-        return (scipy.fft.idctn(y_a, type=2, norm="ortho"),
-                scipy.fft.idctn(y_b, type=2, norm="ortho") + level)
+        p_a = scipy.fft.idctn(y_a, type=2, norm="ortho")
+        p_b = scipy.fft.idctn(y_b, type=2, norm="ortho") + level
+        mean = (p_a.sum() + p_b.sum()) / (p_a.size + p_b.size)
+        pressure = np.zeros(rhs.shape)
+        pressure[:nu, ns:] = p_a - mean
+        pressure[nu:, :] = p_b - mean
+        return pressure
 
 
 class PressureSolver:
@@ -186,14 +191,9 @@ class PressureSolver:
             p_hat = scipy.fft.dctn(rhs, type=2, norm="ortho") * self._inverse_eigenvalues
             pressure = scipy.fft.idctn(p_hat, type=2, norm="ortho")
             return pressure - pressure.mean()
-        pressure = np.zeros((self.mesh.nx, self.mesh.ny))
         if self.method == "schur":
-            p_a, p_b = self._schur.solve(rhs)
-            nu, ns = p_a.shape[0], self.mesh.ny - p_a.shape[1]
-            mean = (p_a.sum() + p_b.sum()) / (p_a.size + p_b.size)
-            pressure[:nu, ns:] = p_a - mean
-            pressure[nu:, :] = p_b - mean
-            return pressure
+            return self._schur.solve(rhs)
+        pressure = np.zeros((self.mesh.nx, self.mesh.ny))
         b = rhs[self._fluid]
         b[0] = 0.0
         solution = self._lu.solve(b)

@@ -60,6 +60,14 @@ def _row_dots(indptr, indices, data, i, x):
     return (a0 + a1) + (a2 + a3), (b0 + b1) + (b2 + b3)
 
 
+@nb.njit(cache=True, inline="always")
+def _apply_row(indptr, indices, data, i, a, x, out):
+    """Row ``i`` of ``out[k] = (I - a L_ff) x[k]`` for both components (``x`` zero beyond the fluid rows)."""
+    s0, s1 = _row_dots(indptr, indices, data, i, x)
+    out[0, i] = x[0, i] - a * s0
+    out[1, i] = x[1, i] - a * s1
+
+
 @nb.njit(cache=True, parallel=True)
 def _apply(indptr, indices, data, nf, a, x, out):
     """``out[k] = (I - a L_ff) x[k]`` for both components of ``x`` (``(2, n)``, wall entries zero).
@@ -67,9 +75,7 @@ def _apply(indptr, indices, data, nf, a, x, out):
     Rows in parallel, the row read once for both components; each row's sum has a fixed order, so
     the result does not depend on the thread count."""
     for i in nb.prange(nf):
-        s0, s1 = _row_dots(indptr, indices, data, i, x)
-        out[0, i] = x[0, i] - a * s0
-        out[1, i] = x[1, i] - a * s1
+        _apply_row(indptr, indices, data, i, a, x, out)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"reassoc"})
@@ -261,9 +267,7 @@ def _setup(indptr, indices, data, nf, values, a, y):
         diag_inv[i] = 1.0 / d
         b[0, i] = values[i, 0] + a * acc0
         b[1, i] = values[i, 1] + a * acc1
-        s0, s1 = _row_dots(indptr, indices, data, i, y)
-        product[0, i] = y[0, i] - a * s0
-        product[1, i] = y[1, i] - a * s1
+        _apply_row(indptr, indices, data, i, a, y, product)
     return diag_inv, b, product
 
 
