@@ -32,6 +32,8 @@ CHECKPOINT_NAME = "checkpoint.npz"
 
 
 def _common_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--jitter", type=float, default=0.0, help="initial lattice jitter in spacings, [0, 1)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed of the jitter")
     parser.add_argument("--diffusion", choices=("ps", "sd"), default="sd", help="particle Laplacian")
     parser.add_argument("--t-end", type=float, default=100.0, help="end time (> 0)")
     parser.add_argument("--out", type=Path, required=True, help="output directory")
@@ -56,8 +58,6 @@ def add_mppm_commands(subparsers: argparse._SubParsersAction) -> None:
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--re", type=float, default=100.0, help="Reynolds number U L / nu (> 0)")
     parser.add_argument("--mesh", type=int, default=32, help="pressure cells per side (>= 4)")
-    parser.add_argument("--jitter", type=float, default=0.0, help="initial lattice jitter in spacings, [0, 1)")
-    parser.add_argument("--seed", type=int, default=0, help="random seed of the jitter")
     _common_arguments(parser)
     parser.set_defaults(handler=run_cavity_command)
     parser = subparsers.add_parser("step", help="MPPM backward-facing step (seed slides 'Backward facing step flow')",
@@ -96,7 +96,7 @@ def run_step_command(args: argparse.Namespace) -> int:
     """Run (or resume) the backward-facing step as ``args`` asks."""
     return _run_case_command(args, "step", step.StepCase, step.problem, step.setup, lambda: step.StepCase(
         reynolds=args.re, inlet_cells=args.mesh, upstream=args.upstream, downstream=args.downstream,
-        particles_per_cell=args.particles_per_cell, support=args.support))
+        particles_per_cell=args.particles_per_cell, support=args.support, jitter=args.jitter, seed=args.seed))
 
 
 def _run_case_command(args: argparse.Namespace, name: str, case_type: type, problem: Callable,

@@ -46,10 +46,7 @@ def source_digest(packages: tuple[str, ...] = MPPM_SOURCES) -> str:
 
 
 @functools.cache
-def code_provenance() -> dict[str, str]:
-    """``{"partflow": version, "revision": git revision of the package sources, "solver": digest of
-    the MPPM sources, "libraries": numba, llvmlite, numpy and scipy versions}`` of this process
-    (computed once, at the first call: the first step of a run)."""
+def _code() -> dict[str, str]:
     import llvmlite
     import numba
     import numpy
@@ -60,3 +57,14 @@ def code_provenance() -> dict[str, str]:
     libraries = ", ".join(f"{module.__name__} {module.__version__}" for module in (numba, llvmlite, numpy, scipy))
     return {"partflow": __version__, "revision": git_revision(PACKAGE), "solver": source_digest(),
             "libraries": libraries}
+
+
+def code_provenance() -> dict[str, str | int]:
+    """``{"partflow": version, "revision": git revision of the package sources, "solver": digest of
+    the MPPM sources, "libraries": numba, llvmlite, numpy and scipy versions, "threads": numba's
+    thread count now}`` of this process (all but the thread count computed once, at the first call:
+    the first step of a run). The thread count does not change a result (the kernels are bit for bit
+    the same on any count) but it does change the run's speed."""
+    import numba
+
+    return {**_code(), "threads": int(numba.get_num_threads())}

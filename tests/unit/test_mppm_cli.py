@@ -65,8 +65,17 @@ def test_step_runs_and_resumes(tmp_path, capsys):
     assert history[-1, 0] == pytest.approx(0.8)
 
 
+def test_step_jitter_and_seed_reach_the_case(tmp_path):
+    out = tmp_path / "jittered"
+    argv = ["run", "step", "--mesh", "6", "--downstream", "6", "--t-end", "0.05", "--jitter", "0.3", "--seed", "7",
+            "--out", str(out), "--no-progress"]
+    assert main(argv) == 0
+    _, meta = load_checkpoint(out / "checkpoint.npz")
+    assert meta["case"]["jitter"] == 0.3 and meta["case"]["seed"] == 7
+
+
 @pytest.mark.parametrize("bad", [["--re", "0"], ["--mesh", "3"], ["--downstream", "1"], ["--upstream", "-1"],
-                                 ["--t-end", "0"], ["--dt", "5"]])
+                                 ["--t-end", "0"], ["--dt", "5"], ["--jitter", "1"], ["--seed", "-2"]])
 def test_step_bad_arguments_exit_2(tmp_path, capsys, bad):
     argv = ["run", "step", "--mesh", "6", "--t-end", "0.2", "--out", str(tmp_path), "--no-progress"]
     assert main(argv + bad) == 2

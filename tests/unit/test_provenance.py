@@ -2,6 +2,7 @@
 
 import subprocess
 
+import numba
 import pytest
 
 from partflow import provenance
@@ -49,5 +50,6 @@ def test_the_solver_digest_covers_the_mppm_and_operator_sources(tmp_path, monkey
 
 def test_code_provenance_names_version_revision_and_solver():
     code = provenance.code_provenance()
-    assert set(code) == {"partflow", "revision", "solver", "libraries"} and len(code["solver"]) == 12
+    assert set(code) == {"partflow", "revision", "solver", "libraries", "threads"} and len(code["solver"]) == 12
+    assert code["threads"] == numba.get_num_threads()
     assert code["libraries"].startswith("numba ") and "numpy " in code["libraries"]

@@ -13,6 +13,7 @@ from partflow.mppm.solver import Settings
 from partflow.mppm.step import (
     StepCase,
     StepGeometry,
+    initial_state,
     particle_separation_lengths,
     separation_lengths,
     setup,
@@ -113,10 +114,24 @@ def test_bad_geometry(kwargs):
 
 
 @pytest.mark.parametrize("kwargs", [{"reynolds": 0.0}, {"reynolds": -5.0}, {"inlet_cells": 3},
-                                    {"reynolds": math.nan}, {"downstream": 0.5}])
+                                    {"reynolds": math.nan}, {"downstream": 0.5}, {"jitter": 1.0},
+                                    {"jitter": -0.1}, {"seed": -1}])
 def test_bad_case(kwargs):
     with pytest.raises(InvalidArgumentError):
         StepCase(**{"reynolds": 100.0, "inlet_cells": 8, **kwargs})
+
+
+def test_jittered_lattice_is_seeded_and_stays_in_its_cells():
+    """The ensemble members of ``step_ensemble``: the same seed gives the same cloud, another seed
+    another one, every particle stays inside its lattice cell, and jitter 0 is the regular lattice."""
+    regular = initial_state(StepCase(100.0, inlet_cells=6, downstream=6.0)).positions
+    same = [initial_state(StepCase(100.0, inlet_cells=6, downstream=6.0, jitter=0.2, seed=seed)).positions
+            for seed in (1, 1, 2)]
+    assert np.array_equal(same[0], same[1]) and not np.array_equal(same[0], same[2])
+    assert same[0].shape == regular.shape
+    spacing = 1.0 / 6
+    assert 0.0 < np.abs(same[0] - regular).max() <= 0.1 * spacing + 1e-15
+    assert np.array_equal(initial_state(StepCase(100.0, inlet_cells=6, downstream=6.0, seed=3)).positions, regular)
 
 
 def small(diffusion="sd"):

@@ -20,11 +20,12 @@ import platform
 import numpy as np
 import pandas as pd
 
-from partflow.mppm.solver import HISTORY_COLUMNS
 from verification.framework import Check, StudyContext, StudyResult, markdown_table, read_reference, register
 from verification.studies.common import plot_history, provenance_note, save_figure
 from verification.studies.step_common import (
     DOWNSTREAM,
+    MONITOR,
+    PARTICLES,
     SETUP_FV,
     SETUP_GEOMETRY,
     SETUP_MPPM,
@@ -32,19 +33,20 @@ from verification.studies.step_common import (
     STEADY_END,
     armaly,
     armaly_at,
+    count_drift,
     fv_run,
+    late_statistics,
     mppm_end_time,
     mppm_face_separation,
     mppm_run,
     mppm_separation,
     plot_streamlines,
+    relative_change,
     run_root,
 )
 
 BAND = 0.10
 MESH_CHANGE = 0.03
-MONITOR = HISTORY_COLUMNS.index("monitor")
-PARTICLES = HISTORY_COLUMNS.index("particles")
 MPPM_SWEEP = (100, 200, 300, 389)
 MPPM_QUICK = {9: ("sd", "ps")}
 MPPM_FULL = {17: ("sd", "ps"), 34: ("sd",)}
@@ -62,10 +64,6 @@ END_NOTE = (f"runs are continued to t = {STEADY_END:g} where the FV reference on
             "t = 100 (Armaly measured the steady flow; the FV table shows x1/S still growing after t = 100 at Re 389)")
 PS_NOTE = (" (PS is not run on n_h = 34: each such run to t = 100 takes about an hour of this shared 2-core machine, "
            "and PS is compared with SD on n_h = 17)")
-
-
-def _relative(value: float, reference: float) -> float:
-    return (value - reference) / reference
 
 
 def _armaly_header() -> str:
@@ -91,7 +89,7 @@ def study_fv(ctx: StudyContext) -> StudyResult:
             divergence = float(np.abs(result.mesh.divergence(result.u_face, result.v_face)).max())
             rows.append({"Re": re, "n_h": n, "cells": int(result.mesh.fluid.sum()), "x1/S at t = 100":
                          at_100.separation.x1, "x1/S": sep.x1, "Armaly x1/S": armaly_at(re),
-                         "rel. diff.": _relative(sep.x1, armaly_at(re)), "x4/S": sep.x4, "x5/S": sep.x5,
+                         "rel. diff.": relative_change(sep.x1, armaly_at(re)), "x4/S": sep.x4, "x5/S": sep.x5,
                          "t reached": result.time, "steady": result.steady, "residual": result.residual})
             checks.append(Check("step_fv", f"Re {re} n_h {n}: |outflow - inflow| / inflow",
                                 abs(outflow - inflow) / inflow, 0.0, 1e-12,
@@ -100,14 +98,14 @@ def study_fv(ctx: StudyContext) -> StudyResult:
                                 "the projection makes every cell's net outflow vanish (a direct solve, to round-off)"))
         finest, coarse = meshes[-1], meshes[-2]
         checks.append(Check("step_fv", f"Re {re}: |x1/S - Armaly| / Armaly on n_h = {finest}",
-                            abs(_relative(values[finest], armaly_at(re))), 0.0, BAND,
+                            abs(relative_change(values[finest], armaly_at(re))), 0.0, BAND,
                             "issue 4 target (10 %) for FV on the finest mesh", target=True))
         checks.append(Check("step_fv", f"Re {re}: x1/S change n_h {coarse} -> {finest}",
-                            abs(_relative(values[finest], values[coarse])), 0.0, MESH_CHANGE,
+                            abs(relative_change(values[finest], values[coarse])), 0.0, MESH_CHANGE,
                             "issue 4 target: below 3 % between the two finest meshes", target=True))
     outlet_n, outlet_re = (17, 389) if ctx.full else (9, 100)
     short, long = fv_run(root, outlet_n, outlet_re), fv_run(root, outlet_n, outlet_re, downstream=1.5 * DOWNSTREAM)
-    outlet_change = abs(_relative(long.separation.x1, short.separation.x1))
+    outlet_change = abs(relative_change(long.separation.x1, short.separation.x1))
     checks.append(Check("step_fv", f"outlet length {DOWNSTREAM:g} h -> {1.5 * DOWNSTREAM:g} h: x1/S change "
                         f"(Re {outlet_re}, n_h {outlet_n})", outlet_change, 0.0, 0.01,
                         "the outlet must not move the reattachment point (issue 4): a change below 1 %, a third of the "
@@ -127,28 +125,6 @@ def study_fv(ctx: StudyContext) -> StudyResult:
     return StudyResult(name="step_fv", report="step", title="Backward-facing step: finite-volume reference",
                        markdown=markdown, checks=checks, tables={"fv": pd.DataFrame(rows)},
                        parameters={"meshes": meshes, "reynolds": reynolds, "downstream": DOWNSTREAM})
-
-
-def _late(history: np.ndarray, column: int) -> np.ndarray:
-    """``column`` of the history over the last quarter of the run."""
-    return history[history[:, 0] >= 0.75 * history[-1, 0], column]
-
-
-def _count_drift(history: np.ndarray) -> float:
-    """``(max - min)/mean`` of the particle count over the last quarter of the run (NaN if empty)."""
-    if not len(history):
-        return math.nan
-    late = _late(history, PARTICLES)
-    return float((late.max() - late.min()) / late.mean())
-
-
-def _late_statistics(history: np.ndarray, column: int) -> tuple[float, float]:
-    """Mean and standard deviation of ``column`` over the last quarter of the run (NaN if empty)."""
-    if not len(history):
-        return math.nan, math.nan
-    late = _late(history, column)
-    late = late[np.isfinite(late)]
-    return (float(late.mean()), float(late.std())) if late.size else (math.nan, math.nan)
 
 
 @register("step_mppm", report="step")
@@ -175,18 +151,18 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 history = state.history_array()
                 values[method, n] = sep.x1
                 fv = fv_run(root, n, re, t_end=end).separation.x1
-                late_mean, late_std = _late_statistics(history, MONITOR)
+                late_mean, late_std = late_statistics(history, MONITOR)
                 late_means[method, n] = late_mean
                 steps_per_s = state.step / state.wall_seconds if state.wall_seconds > 0 else math.nan
                 mean_particles = float(history[:, PARTICLES].mean()) if len(history) else math.nan
                 at_seed_end = {f"x1/S at t = {t_end:g}": mppm_separation(*seed_end[:2], n).x1} if ctx.full else {}
                 rows.append({"Re": re, "method": method.upper(), "n_h": n, **at_seed_end, "x1/S": sep.x1,
-                             "Armaly": armaly_at(re), "rel. diff.": _relative(sep.x1, armaly_at(re)),
+                             "Armaly": armaly_at(re), "rel. diff.": relative_change(sep.x1, armaly_at(re)),
                              "FV same mesh and t": fv, "x1/S from faces": face.x1,
                              "faces, mean last 1/4": late_mean, "faces, std last 1/4": late_std, "x4/S": sep.x4,
                              "x5/S": sep.x5, "t reached": state.time,
                              "particles (end)": state.positions.shape[0],
-                             "count drift, last 1/4": _count_drift(history),
+                             "count drift, last 1/4": count_drift(history),
                              "M particle-steps/s (whole run)": mean_particles * steps_per_s / 1e6, "note": note})
                 for run_state in (seed_end[1], state) if end > t_end else (state,):
                     cpu.append({"Re": re, "method": method.upper(), "n_h": n, "t": run_state.time,
@@ -196,7 +172,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n} reached t = {end:g}",
                                     state.time / end, 1.0 - 1e-9, 1.0 + 1e-9, "issue 4: no blow-up over the run"))
                 checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n}: particle-count drift, last 1/4",
-                                    _count_drift(history), 0.0, 0.05,
+                                    count_drift(history), 0.0, 0.05,
                                     "inflow injection and outlet removal must keep the count bounded: once the cloud "
                                     "is in equilibrium it varies by a few per cent (issue 4)"))
                 if n == max(m for m in meshes if method in plan[m]):
@@ -206,15 +182,15 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                     parts.append(f"Re = {re}, {method.upper()}, n_h = {n}: ![fields]({ctx.figure_link(path)})\n")
         finest = meshes[-1]
         checks.append(Check("step_mppm", f"SD Re {re}: |x1/S - Armaly| / Armaly on n_h = {finest}",
-                            abs(_relative(values["sd", finest], armaly_at(re))), 0.0, BAND,
+                            abs(relative_change(values["sd", finest], armaly_at(re))), 0.0, BAND,
                             "issue 4 target (10 %) for SD on the finest mesh", target=True))
         if len(meshes) >= 2:
             checks.append(Check("step_mppm", f"SD Re {re}: x1/S change n_h {meshes[-2]} -> {finest}",
-                                abs(_relative(values["sd", finest], values["sd", meshes[-2]])), 0.0, MESH_CHANGE,
+                                abs(relative_change(values["sd", finest], values["sd", meshes[-2]])), 0.0, MESH_CHANGE,
                                 "issue 4 target: below 3 % between the two finest meshes", target=True))
             checks.append(Check("step_mppm", f"SD Re {re}: time mean of x1/S from faces, last 1/4, change "
                                 f"n_h {meshes[-2]} -> {finest}",
-                                abs(_relative(late_means["sd", finest], late_means["sd", meshes[-2]])), 0.0,
+                                abs(relative_change(late_means["sd", finest], late_means["sd", meshes[-2]])), 0.0,
                                 MESH_CHANGE, "the same 3 % target on a statistic that the cloud's unsteadiness does "
                                 "not blur: x1 fluctuates in time (std up to 1.2 % of x1 on n_h = 17 at Re 389), so "
                                 "two end values differ by that noise as well as by the mesh; the history's mean "
@@ -264,7 +240,7 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
     for re in ctx.cases(reynolds, "step sweep"):
         result = fv_run(root, n, re, t_end=STEADY_END)
         row = {"Re": re, "FV x1/S": result.separation.x1, "FV t": result.time, "Armaly": armaly_at(re),
-               "FV rel. diff.": _relative(result.separation.x1, armaly_at(re)), "FV x4/S": result.separation.x4,
+               "FV rel. diff.": relative_change(result.separation.x1, armaly_at(re)), "FV x4/S": result.separation.x4,
                "FV x5/S": result.separation.x5}
         if ctx.full and re in MPPM_SWEEP:
             end = mppm_end_time(root, n, re, START_TIME)

@@ -6,6 +6,7 @@ See ``verification.studies.step`` for the studies and their set-up.
 from __future__ import annotations
 
 import functools
+import math
 from pathlib import Path
 
 import matplotlib
@@ -16,7 +17,7 @@ import numpy as np  # noqa: E402
 
 from partflow.fv.step import FVStepResult, solve_step_fv  # noqa: E402
 from partflow.mppm.diagnostics import face_velocity_at  # noqa: E402
-from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
+from partflow.mppm.solver import HISTORY_COLUMNS, Settings, State, Stepper  # noqa: E402
 from partflow.mppm.step import (  # noqa: E402
     StepCase,
     StepGeometry,
@@ -33,6 +34,9 @@ DOWNSTREAM = 20.0
 FV_TOLERANCE = 1e-5
 START_TIME = 100.0
 STEADY_END = 300.0
+ENSEMBLE_JITTER = 0.2
+MONITOR = HISTORY_COLUMNS.index("monitor")
+PARTICLES = HISTORY_COLUMNS.index("particles")
 SETUP_GEOMETRY = (f"inlet channel of height h = 1 and length {UPSTREAM:g} h, step height S = n_s/n_h h with "
                   "n_s = round(0.9423 n_h) (S/h = 0.941 on n_h = 17 and 34, 0.889 on n_h = 9), channel of length "
                   f"{DOWNSTREAM:g} h behind the step; square pressure cells of side h/n_h; parabolic inflow with "
@@ -48,6 +52,32 @@ SETUP_MPPM = ("1 fluid particle per pressure cell on a regular lattice (no jitte
 SETUP_FV = ("staggered MAC mesh with the step's cells blocked, central differences, explicit Euler + projection "
             "(the same direct pressure solve), dt = min(0.5 h/|u|, 0.2 h^2/nu, nu/|u|^2), "
             f"to max|du/dt| < {FV_TOLERANCE:g} or t_end")
+
+
+def relative_change(value: float, reference: float) -> float:
+    return (value - reference) / reference
+
+
+def late_window(history: np.ndarray, column: int) -> np.ndarray:
+    """``column`` of an MPPM history over the last quarter of the run."""
+    return history[history[:, 0] >= 0.75 * history[-1, 0], column]
+
+
+def count_drift(history: np.ndarray) -> float:
+    """``(max - min)/mean`` of the particle count over the last quarter of the run (NaN if empty)."""
+    if not len(history):
+        return math.nan
+    late = late_window(history, PARTICLES)
+    return float((late.max() - late.min()) / late.mean())
+
+
+def late_statistics(history: np.ndarray, column: int) -> tuple[float, float]:
+    """Mean and standard deviation of ``column`` over the last quarter of the run (NaN if empty)."""
+    if not len(history):
+        return math.nan, math.nan
+    late = late_window(history, column)
+    late = late[np.isfinite(late)]
+    return (float(late.mean()), float(late.std())) if late.size else (math.nan, math.nan)
 
 
 def armaly() -> tuple[np.ndarray, np.ndarray, list[str]]:
@@ -92,30 +122,34 @@ def run_root(ctx: StudyContext) -> str:
     return str(ctx.out_dir.resolve().parent / "runs" / "step")
 
 
-def run_tag(re: float, method: str, n: int, t_end: float, downstream: float = DOWNSTREAM) -> str:
-    return f"re{re:g}_{method}_n{n}_ld{downstream:g}_t{t_end:g}"
+def run_tag(re: float, method: str, n: int, t_end: float, downstream: float = DOWNSTREAM, seed: int = 0) -> str:
+    """Directory name of a run; ``seed > 0``: the lattice jittered by :data:`ENSEMBLE_JITTER` with that seed."""
+    tag = f"re{re:g}_{method}_n{n}_ld{downstream:g}_t{t_end:g}"
+    return f"{tag}_jitter{ENSEMBLE_JITTER:g}_seed{seed}" if seed else tag
 
 
-def mppm_run(root: str, re: float, method: str, n: int, t_end: float,
-             downstream: float = DOWNSTREAM) -> tuple[Stepper, State, str]:
+def mppm_run(root: str, re: float, method: str, n: int, t_end: float, downstream: float = DOWNSTREAM,
+             seed: int = 0) -> tuple[Stepper, State, str]:
     """Run (or resume, or load) one MPPM step; returns the stepper, the state and a failure note.
     A run beyond ``t = 100`` continues the finished ``t = 100`` run (as :func:`fv_run` does); each
-    run is made or loaded once per process, however its arguments are spelled."""
-    return _mppm_run(str(root), float(re), str(method), int(n), float(t_end), float(downstream))
+    run is made or loaded once per process, however its arguments are spelled. ``seed = 0``: the
+    regular lattice; ``seed > 0``: one member of the ensemble of jittered lattices."""
+    return _mppm_run(str(root), float(re), str(method), int(n), float(t_end), float(downstream), int(seed))
 
 
 @functools.cache
 def _mppm_run(root: str, re: float, method: str, n: int, t_end: float,
-              downstream: float) -> tuple[Stepper, State, str]:
-    case = StepCase(re, inlet_cells=n, upstream=UPSTREAM, downstream=downstream)
+              downstream: float, seed: int) -> tuple[Stepper, State, str]:
+    jitter = ENSEMBLE_JITTER if seed else 0.0
+    case = StepCase(re, inlet_cells=n, upstream=UPSTREAM, downstream=downstream, jitter=jitter, seed=seed)
     settings = Settings(diffusion=method)
-    directory = Path(root) / run_tag(re, method, n, t_end, downstream)
+    directory = Path(root) / run_tag(re, method, n, t_end, downstream, seed)
     start = None
     if t_end > START_TIME:
-        stepper, state, note = mppm_run(root, re, method, n, START_TIME, downstream)
+        stepper, state, note = mppm_run(root, re, method, n, START_TIME, downstream, seed)
         if note:
             return stepper, state, note
-        start = Path(root) / run_tag(re, method, n, START_TIME, downstream) / "checkpoint.npz"
+        start = Path(root) / run_tag(re, method, n, START_TIME, downstream, seed) / "checkpoint.npz"
     return run_or_last_checkpoint(lambda: run_case(case, settings, t_end, directory, checkpoint_every=500,
                                                    start=start),
                                   lambda: setup(case, settings))

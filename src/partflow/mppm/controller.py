@@ -74,17 +74,19 @@ def _extend_provenance(state: State, start_step: int, start_time: float) -> None
 
 def describe_provenance(state: State, steps: bool = True) -> str:
     """The code that computed ``state``, stretch by stretch: "steps A-B (t = a-b): partflow V, revision R,
-    solver sources S, libraries L"; steps no stretch covers (before the first, written before
-    provenance was kept, or between two) are "not recorded". ``steps=False`` leaves out the step and
-    time ranges (to group runs computed by the same code)."""
+    solver sources S, libraries L, T threads" (the thread count where recorded); steps no stretch
+    covers (before the first, written before provenance was kept, or between two) are "not recorded".
+    ``steps=False`` leaves out the step and time ranges and the thread count (to group runs computed
+    by the same code)."""
     parts = []
     reached = 0
     for seg in state.provenance:
         if seg["from_step"] > reached:
             parts.append(f"steps {reached}-{seg['from_step']}: not recorded" if steps else "not recorded")
         span = f"steps {seg['from_step']}-{seg['to_step']} (t = {seg['from_time']:.4g}-{seg['to_time']:.4g}): "
+        threads = f", {seg['threads']} threads" if steps and "threads" in seg else ""
         parts.append((span if steps else "") + f"partflow {seg['partflow']}, revision {seg['revision']}, "
-                     f"solver sources {seg['solver']}, {seg.get('libraries', 'libraries not recorded')}")
+                     f"solver sources {seg['solver']}, {seg.get('libraries', 'libraries not recorded')}{threads}")
         reached = seg["to_step"]
     if state.step > reached:
         parts.append(f"steps {reached}-{state.step}: not recorded" if steps else "not recorded")

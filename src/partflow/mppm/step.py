@@ -260,12 +260,16 @@ class StepCase:
     downstream: float = 20.0
     particles_per_cell: int = 1
     support: float = 3.1
+    jitter: float = 0.0
+    seed: int = 0
 
     def __post_init__(self) -> None:
         check_real("reynolds", self.reynolds, low=0.0, low_open=True)
         check_integer("inlet_cells", self.inlet_cells, minimum=4, maximum=256)
         check_integer("particles_per_cell", self.particles_per_cell, minimum=1, maximum=8)
         check_real("support", self.support, low=1.5, high=6.0)
+        check_real("jitter", self.jitter, low=0.0, high=1.0, high_open=True)
+        check_integer("seed", self.seed, minimum=0)
         self.geometry()
 
     def geometry(self) -> StepGeometry:
@@ -295,11 +299,12 @@ def problem(case: StepCase) -> Problem:
 
 
 def initial_state(case: StepCase) -> State:
-    """Fluid at rest on the particle lattice of the fluid region."""
+    """Fluid at rest on the particle lattice of the fluid region (each particle moved within its lattice
+    cell by ``jitter`` spacings with the explicit ``seed``, :func:`~partflow.mppm.particles.seed_lattice`)."""
     geometry = case.geometry()
     mesh = geometry.mesh()
     per = case.particles_per_cell
-    positions = seed_lattice(geometry.lower, geometry.upper, (mesh.nx * per, mesh.ny * per))
+    positions = seed_lattice(geometry.lower, geometry.upper, (mesh.nx * per, mesh.ny * per), case.jitter, case.seed)
     positions = positions[geometry.in_fluid(positions)]
     return State(positions=positions, velocities=np.zeros_like(positions), u_face=geometry.inflow_faces(mesh),
                  v_face=np.zeros((mesh.nx, mesh.ny + 1)), pressure=np.zeros((mesh.nx, mesh.ny)))

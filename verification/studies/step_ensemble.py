@@ -1,0 +1,140 @@
+"""Backward-facing step: an ensemble of MPPM realizations per mesh (seed slides "Backward facing step flow").
+
+Study ``step_ensemble``. The reattachment length of an MPPM run is not a steady number: the moving
+cloud (particles added into holes, merged, removed at the outlet) leaves x1 fluctuating in time by
+about 1 % of x1 on n_h = 17 at Re 389, and two runs whose pressure solves differ only in round-off
+end about 1 % apart. One run per mesh cannot tell a 3 % mesh change from that noise. This study
+runs several realizations per mesh that differ only in the initial lattice (each fluid particle moved
+within its lattice cell by up to ``ENSEMBLE_JITTER / 2`` spacings, ``numpy.random.default_rng(seed)``,
+seeds 1, 2, ...; the flow starts from rest and sweeps the initial cloud out long before the end
+time, so the members sample the same statistically steady state), and reports the ensemble mean,
+its standard error and the mesh change of the means.
+
+Full size: Re 389 (the seed's case where the end value was in doubt), SD, n_h = 17 (4 members) and
+34 (3 members: each run to t = 300 takes about half an hour on this machine's two cores), to the same
+end time as ``step_mppm``. Quick size: Re 100, SD, n_h = 9, 3 members to t = 30.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from verification.framework import Check, StudyContext, StudyResult, markdown_table, register
+from verification.studies.common import plot_history, provenance_note
+from verification.studies.step_common import (
+    ENSEMBLE_JITTER,
+    MONITOR,
+    SETUP_GEOMETRY,
+    SETUP_MPPM,
+    START_TIME,
+    armaly_at,
+    count_drift,
+    late_statistics,
+    mppm_end_time,
+    mppm_face_separation,
+    mppm_run,
+    mppm_separation,
+    relative_change,
+    run_root,
+)
+
+MESH_CHANGE = 0.03
+BAND = 0.10
+FULL = (389, {17: (1, 2, 3, 4), 34: (1, 2, 3)})
+QUICK = (100, {9: (1, 2, 3)})
+QUICK_END = 30.0
+
+
+def _mean_and_error(values: list[float]) -> tuple[float, float, float]:
+    """Mean, sample standard deviation (ddof 1) and standard error of the mean of ``values``."""
+    data = np.asarray(values, dtype=float)
+    std = float(data.std(ddof=1)) if data.size > 1 else math.nan
+    return float(data.mean()), std, std / math.sqrt(data.size)
+
+
+@register("step_ensemble", report="step")
+def study_ensemble(ctx: StudyContext) -> StudyResult:
+    """MPPM SD realizations from jittered lattices: ensemble means of x1/S and their mesh change."""
+    re, plan = FULL if ctx.full else QUICK
+    root = run_root(ctx)
+    rows, summary, checks, runs, histories = [], [], [], {}, {}
+    means: dict[int, dict[str, tuple[float, float, float]]] = {}
+    for n in ctx.cases(tuple(plan), "step ensemble"):
+        end = mppm_end_time(root, n, re, START_TIME) if ctx.full else QUICK_END
+        members = {"x1/S": [], "x1/S from faces": [], "faces, mean last 1/4": []}
+        for seed in plan[n]:
+            stepper, state, note = mppm_run(root, re, "sd", n, end, seed=seed)
+            runs[f"SD Re {re} n_h {n} seed {seed} to t = {state.time:.4g}"] = state
+            history = state.history_array()
+            late_mean, late_std = late_statistics(history, MONITOR)
+            row = {"n_h": n, "seed": seed, "x1/S": mppm_separation(stepper, state, n).x1,
+                   "x1/S from faces": mppm_face_separation(stepper, state, n).x1, "faces, mean last 1/4": late_mean,
+                   "faces, std last 1/4": late_std, "t reached": state.time,
+                   "particles (end)": state.positions.shape[0], "count drift, last 1/4": count_drift(history),
+                   "note": note}
+            rows.append(row)
+            for key, values in members.items():
+                values.append(row[key])
+            histories[f"n_h {n} seed {seed}"] = history
+            checks.append(Check("step_ensemble", f"SD Re {re} n_h {n} seed {seed} reached t = {end:g}",
+                                state.time / end, 1.0 - 1e-9, 1.0 + 1e-9, "issue 4: no blow-up over the run"))
+        means[n] = {key: _mean_and_error(values) for key, values in members.items()}
+        for key, (mean, std, error) in means[n].items():
+            summary.append({"n_h": n, "members": len(plan[n]), "quantity": key, "ensemble mean": mean,
+                            "std between members": std, "standard error of the mean": error,
+                            "std / mean": std / mean, "Armaly": armaly_at(re),
+                            "mean rel. diff.": relative_change(mean, armaly_at(re))})
+        scatter = means[n]["x1/S"][1] / means[n]["x1/S"][0]
+        checks.append(Check("step_ensemble", f"SD Re {re} n_h {n}: std of the end x1/S between members / mean",
+                            scatter, 0.0, MESH_CHANGE,
+                            "one run per mesh can only test the 3 % mesh-change target if the realization scatter "
+                            "of a single end value is below it (a scatter above 3 % means single runs cannot tell "
+                            "meshes apart)"))
+    meshes = tuple(plan)
+    finest = meshes[-1]
+    checks.append(Check("step_ensemble", f"SD Re {re}: |ensemble-mean x1/S - Armaly| / Armaly on n_h = {finest}",
+                        abs(relative_change(means[finest]["x1/S"][0], armaly_at(re))), 0.0, BAND,
+                        "issue 4 target (10 %) for SD on the finest mesh, on the ensemble mean", target=True))
+    changes = []
+    if len(meshes) >= 2:
+        coarse = meshes[-2]
+        for key in ("x1/S", "faces, mean last 1/4"):
+            (fine_mean, _, fine_error), (coarse_mean, _, coarse_error) = means[finest][key], means[coarse][key]
+            change = relative_change(fine_mean, coarse_mean)
+            error = math.hypot(fine_error, coarse_error) / coarse_mean
+            changes.append({"quantity": key, f"mean n_h {coarse}": coarse_mean, f"mean n_h {finest}": fine_mean,
+                            "change": change, "standard error of the change": error,
+                            "change - 2 s.e.": change - 2 * error, "change + 2 s.e.": change + 2 * error})
+            checks.append(Check("step_ensemble", f"SD Re {re}: ensemble-mean {key} change n_h {coarse} -> {finest}",
+                                abs(change), 0.0, MESH_CHANGE,
+                                "issue 4 target: below 3 % between the two finest meshes, on the means of "
+                                f"{len(plan[coarse])} and {len(plan[finest])} realizations (their standard error is "
+                                "in the table)", target=True))
+    plot = plot_history(ctx.figure_dir / f"step_ensemble_x1_history_re{re}.png", histories, MONITOR,
+                        "x1/S (faces)", f"MPPM SD ensemble, Re = {re}")
+    size = ("Re 389, n_h = 17 and 34, to the end time of step_mppm" if ctx.full
+            else f"Re 100, n_h = 9, to t = {QUICK_END:g}")
+    markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM SD: {SETUP_MPPM}, except the initial lattice: each "
+                f"member moves every fluid particle within its lattice cell by jitter = {ENSEMBLE_JITTER:g} "
+                "spacings times (xi - 1/2), xi uniform from numpy.random.default_rng(seed); the flow starts from "
+                "rest and renews the cloud long before the end time, so the members differ only in the noise the "
+                f"moving cloud leaves. {size}. x1/S: the particle velocities sampled by the quadratic least-squares "
+                "interpolation at y = dy/2 at the end time (as in step_mppm); 'from faces': the projected face "
+                "field; 'faces, mean last 1/4': the time mean of the face-x1 history over the last quarter of the "
+                "run. Ensemble statistics: mean over members, std with ddof 1, standard error std/sqrt(members); "
+                "the error of a mesh change combines the two means' standard errors.\n\nMembers:\n\n"
+                f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\nEnsemble statistics:\n\n"
+                f"{markdown_table(pd.DataFrame(summary), '{:.4g}')}\n\n"
+                + (f"Mesh change of the ensemble means:\n\n{markdown_table(pd.DataFrame(changes), '{:.4g}')}\n\n"
+                   if changes else "")
+                + f"x1/S history of every member: ![x1]({ctx.figure_link(plot)})\n\n{provenance_note(runs)}")
+    tables = {"members": pd.DataFrame(rows), "statistics": pd.DataFrame(summary)}
+    if changes:
+        tables["changes"] = pd.DataFrame(changes)
+    return StudyResult(name="step_ensemble", report="step", title="Backward-facing step: ensemble of MPPM runs",
+                       markdown=markdown, checks=checks, tables=tables,
+                       parameters={"reynolds": re, "seeds": {str(n): list(s) for n, s in plan.items()},
+                                   "jitter": ENSEMBLE_JITTER})
