@@ -43,6 +43,7 @@ from verification.studies.step_common import (
     plot_streamlines,
     relative_change,
     run_root,
+    whole_run_rate,
 )
 
 BAND = 0.10
@@ -153,8 +154,6 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 fv = fv_run(root, n, re, t_end=end).separation.x1
                 late_mean, late_std = late_statistics(history, MONITOR)
                 late_means[method, n] = late_mean
-                steps_per_s = state.step / state.wall_seconds if state.wall_seconds > 0 else math.nan
-                mean_particles = float(history[:, PARTICLES].mean()) if len(history) else math.nan
                 at_seed_end = {f"x1/S at t = {t_end:g}": mppm_separation(*seed_end[:2], n).x1} if ctx.full else {}
                 rows.append({"Re": re, "method": method.upper(), "n_h": n, **at_seed_end, "x1/S": sep.x1,
                              "Armaly": armaly_at(re), "rel. diff.": relative_change(sep.x1, armaly_at(re)),
@@ -163,7 +162,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                              "x5/S": sep.x5, "t reached": state.time,
                              "particles (end)": state.positions.shape[0],
                              "count drift, last 1/4": count_drift(history),
-                             "M particle-steps/s (whole run)": mean_particles * steps_per_s / 1e6, "note": note})
+                             "M particle-steps/s (whole run)": whole_run_rate(state), "note": note})
                 for run_state in (seed_end[1], state) if end > t_end else (state,):
                     cpu.append({"Re": re, "method": method.upper(), "n_h": n, "t": run_state.time,
                                 "diffusion CPU s": run_state.diffusion_seconds,

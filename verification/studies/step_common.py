@@ -80,6 +80,23 @@ def late_statistics(history: np.ndarray, column: int) -> tuple[float, float]:
     return (float(late.mean()), float(late.std())) if late.size else (math.nan, math.nan)
 
 
+def whole_run_rate(state: State) -> float:
+    """Million particle-steps per second of a whole run: mean particle count x steps / stepping seconds."""
+    history = state.history_array()
+    if not len(history) or state.wall_seconds <= 0:
+        return math.nan
+    return float(history[:, PARTICLES].mean()) * state.step / state.wall_seconds / 1e6
+
+
+def run_threads(state: State) -> str:
+    """The numba thread counts recorded for the stretches of a run ("not recorded" where none is)."""
+    counts = sorted({str(seg["threads"]) for seg in state.provenance if "threads" in seg})
+    recorded = sum(seg["to_step"] - seg["from_step"] for seg in state.provenance if "threads" in seg)
+    if not counts:
+        return "not recorded"
+    return ", ".join(counts) + ("" if recorded >= state.step else f" ({state.step - recorded} steps not recorded)")
+
+
 def armaly() -> tuple[np.ndarray, np.ndarray, list[str]]:
     """Armaly et al. (1983) digitised ``(Re, x1/S, header)``."""
     frame, header = read_reference("armaly1983_bfs_primary_reattachment_digitized.csv")

@@ -39,6 +39,8 @@ from verification.studies.step_common import (
     mppm_separation,
     relative_change,
     run_root,
+    run_threads,
+    whole_run_rate,
 )
 
 MESH_CHANGE = 0.03
@@ -74,6 +76,7 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
                    "x1/S from faces": mppm_face_separation(stepper, state, n).x1, "faces, mean last 1/4": late_mean,
                    "faces, std last 1/4": late_std, "t reached": state.time,
                    "particles (end)": state.positions.shape[0], "count drift, last 1/4": count_drift(history),
+                   "M particle-steps/s (whole run)": whole_run_rate(state), "threads": run_threads(state),
                    "note": note}
             rows.append(row)
             for key, values in members.items():
@@ -124,7 +127,9 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
                 f"moving cloud leaves. {size}. x1/S: the particle velocities sampled by the quadratic least-squares "
                 "interpolation at y = dy/2 at the end time (as in step_mppm); 'from faces': the projected face "
                 "field; 'faces, mean last 1/4': the time mean of the face-x1 history over the last quarter of the "
-                "run. Ensemble statistics: mean over members, std with ddof 1, standard error std/sqrt(members); "
+                "run; 'M particle-steps/s (whole run)': mean particle count x steps / the run's stepping seconds "
+                "(checkpoint writes left out), with the numba thread count its checkpoint recorded (this machine is "
+                "shared: a run's rate includes the slow stretches of the host). Ensemble statistics: mean over members, std with ddof 1, standard error std/sqrt(members); "
                 "the error of a mesh change combines the two means' standard errors.\n\nMembers:\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\nEnsemble statistics:\n\n"
                 f"{markdown_table(pd.DataFrame(summary), '{:.4g}')}\n\n"
