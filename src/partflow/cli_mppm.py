@@ -32,7 +32,8 @@ CHECKPOINT_NAME = "checkpoint.npz"
 
 
 def _common_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--jitter", type=float, default=0.0, help="initial lattice jitter in spacings, [0, 1)")
+    parser.add_argument("--jitter", type=float, default=0.0,
+                        help="initial lattice jitter in [0, 1): particles move by up to jitter/2 spacings per axis")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the jitter")
     parser.add_argument("--diffusion", choices=("ps", "sd"), default="sd", help="particle Laplacian")
     parser.add_argument("--t-end", type=float, default=100.0, help="end time (> 0)")

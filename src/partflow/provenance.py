@@ -47,6 +47,7 @@ def source_digest(packages: tuple[str, ...] = MPPM_SOURCES) -> str:
 
 @functools.cache
 def _code() -> dict[str, str]:
+    """The fixed part of :func:`code_provenance`."""
     import llvmlite
     import numba
     import numpy

@@ -7,6 +7,7 @@ import pytest
 
 from partflow.errors import InvalidArgumentError
 from partflow.fv.step import solve_step_fv
+from partflow.io import load_checkpoint, save_checkpoint
 from partflow.mppm.controller import run
 from partflow.mppm.mesh import PressureMesh
 from partflow.mppm.solver import Settings
@@ -15,6 +16,7 @@ from partflow.mppm.step import (
     StepGeometry,
     initial_state,
     particle_separation_lengths,
+    run_case,
     separation_lengths,
     setup,
     zero_gradient_outflow,
@@ -204,3 +206,20 @@ def test_fv_step_continues_from_a_result():
     assert np.abs(continued.u_face - straight.u_face).max() < 1e-3  # only the cut at t = 1.5 differs
     with pytest.raises(InvalidArgumentError, match="shapes"):
         solve_step_fv(StepGeometry(8, downstream=8.0), 100.0, t_end=3.0, initial=first)
+
+
+def test_checkpoint_written_before_the_jitter_field_is_resumed(tmp_path):
+    """A step checkpoint whose case predates ``jitter``/``seed`` is a regular-lattice run: it is
+    resumed (not restarted from t = 0)."""
+    case = StepCase(100.0, inlet_cells=6, downstream=6.0)
+    settings = Settings(diffusion="sd")
+    run_case(case, settings, 0.3, tmp_path, checkpoint_every=5)
+    arrays, meta = load_checkpoint(tmp_path / "checkpoint.npz")
+    del meta["case"]["jitter"], meta["case"]["seed"]
+    meta["state"]["removed"] = marker = 10**9  # a resumed run keeps counting from the checkpoint's tally
+    save_checkpoint(tmp_path / "checkpoint.npz", arrays, meta)
+    _, state = run_case(case, settings, 0.5, tmp_path, checkpoint_every=5)
+    assert state.time == pytest.approx(0.5) and state.removed >= marker
+    jittered = StepCase(100.0, inlet_cells=6, downstream=6.0, jitter=0.2, seed=1)
+    _, fresh = run_case(jittered, settings, 0.1, tmp_path / "other")
+    assert fresh.provenance[0]["from_step"] == 0

@@ -23,7 +23,9 @@ import pandas as pd
 from verification.framework import Check, StudyContext, StudyResult, markdown_table, read_reference, register
 from verification.studies.common import plot_history, provenance_note, save_figure
 from verification.studies.step_common import (
+    BAND,
     DOWNSTREAM,
+    MESH_CHANGE,
     MONITOR,
     PARTICLES,
     SETUP_FV,
@@ -41,13 +43,12 @@ from verification.studies.step_common import (
     mppm_run,
     mppm_separation,
     plot_streamlines,
+    reached_check,
     relative_change,
     run_root,
     whole_run_rate,
 )
 
-BAND = 0.10
-MESH_CHANGE = 0.03
 MPPM_SWEEP = (100, 200, 300, 389)
 MPPM_QUICK = {9: ("sd", "ps")}
 MPPM_FULL = {17: ("sd", "ps"), 34: ("sd",)}
@@ -168,8 +169,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                                 "diffusion CPU s": run_state.diffusion_seconds,
                                 "total run s": run_state.wall_seconds, "steps": run_state.step})
                 histories[f"{method.upper()} n_h {n}"] = history
-                checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n} reached t = {end:g}",
-                                    state.time / end, 1.0 - 1e-9, 1.0 + 1e-9, "issue 4: no blow-up over the run"))
+                checks.append(reached_check("step_mppm", f"{method.upper()} Re {re} n_h {n}", state, end))
                 checks.append(Check("step_mppm", f"{method.upper()} Re {re} n_h {n}: particle-count drift, last 1/4",
                                     count_drift(history), 0.0, 0.05,
                                     "inflow injection and outlet removal must keep the count bounded: once the cloud "

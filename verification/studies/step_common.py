@@ -26,7 +26,7 @@ from partflow.mppm.step import (  # noqa: E402
     separation_lengths,
     setup,
 )
-from verification.framework import StudyContext, read_reference  # noqa: E402
+from verification.framework import Check, StudyContext, read_reference  # noqa: E402
 from verification.studies.common import cached_mac_run, run_or_last_checkpoint, save_figure  # noqa: E402
 
 UPSTREAM = 2.0
@@ -35,6 +35,8 @@ FV_TOLERANCE = 1e-5
 START_TIME = 100.0
 STEADY_END = 300.0
 ENSEMBLE_JITTER = 0.2
+BAND = 0.10
+MESH_CHANGE = 0.03
 MONITOR = HISTORY_COLUMNS.index("monitor")
 PARTICLES = HISTORY_COLUMNS.index("particles")
 SETUP_GEOMETRY = (f"inlet channel of height h = 1 and length {UPSTREAM:g} h, step height S = n_s/n_h h with "
@@ -55,6 +57,7 @@ SETUP_FV = ("staggered MAC mesh with the step's cells blocked, central differenc
 
 
 def relative_change(value: float, reference: float) -> float:
+    """``(value - reference) / reference``."""
     return (value - reference) / reference
 
 
@@ -89,12 +92,22 @@ def whole_run_rate(state: State) -> float:
 
 
 def run_threads(state: State) -> str:
-    """The numba thread counts recorded for the stretches of a run ("not recorded" where none is)."""
-    counts = sorted({str(seg["threads"]) for seg in state.provenance if "threads" in seg})
-    recorded = sum(seg["to_step"] - seg["from_step"] for seg in state.provenance if "threads" in seg)
-    if not counts:
-        return "not recorded"
-    return ", ".join(counts) + ("" if recorded >= state.step else f" ({state.step - recorded} steps not recorded)")
+    """The numba thread counts recorded for the stretches of a run, with the steps each ran ("not
+    recorded" for steps written by code that did not record it)."""
+    steps: dict[int, int] = {}
+    for seg in state.provenance:
+        if "threads" in seg:
+            steps[int(seg["threads"])] = steps.get(int(seg["threads"]), 0) + seg["to_step"] - seg["from_step"]
+    missing = state.step - sum(steps.values())
+    parts = [f"{count} ({done} steps)" if len(steps) > 1 or missing else str(count)
+             for count, done in sorted(steps.items())]
+    return ", ".join(parts + ([f"not recorded ({missing} steps)"] if missing and steps else [])) or "not recorded"
+
+
+def reached_check(study: str, label: str, state: State, end: float) -> Check:
+    """The check that the run ``label`` reached its end time (no blow-up)."""
+    return Check(study, f"{label} reached t = {end:g}", state.time / end, 1.0 - 1e-9, 1.0 + 1e-9,
+                 "issue 4: no blow-up over the run")
 
 
 def armaly() -> tuple[np.ndarray, np.ndarray, list[str]]:

@@ -6,13 +6,12 @@ about 1 % of x1 on n_h = 17 at Re 389, and two runs whose pressure solves differ
 end about 1 % apart. One run per mesh cannot tell a 3 % mesh change from that noise. This study
 runs several realizations per mesh that differ only in the initial lattice (each fluid particle moved
 within its lattice cell by up to ``ENSEMBLE_JITTER / 2`` spacings, ``numpy.random.default_rng(seed)``,
-seeds 1, 2, ...; the flow starts from rest and sweeps the initial cloud out long before the end
-time, so the members sample the same statistically steady state), and reports the ensemble mean,
-its standard error and the mesh change of the means.
+seeds 1, 2, ...; the flow starts from rest in every member) and reports the ensemble mean, its
+standard error, and the mesh change of the means with a Student-t interval.
 
 Full size: Re 389 (the seed's case where the end value was in doubt), SD, n_h = 17 (4 members) and
-34 (3 members: each run to t = 300 takes about half an hour on this machine's two cores), to the same
-end time as ``step_mppm``. Quick size: Re 100, SD, n_h = 9, 3 members to t = 30.
+34 (3 members: each run to t = 300 takes 30-45 minutes on this machine's two cores, depending on the
+host's load), to the same end time as ``step_mppm``. Quick size: Re 100, SD, n_h = 9, 3 members to t = 30.
 """
 
 from __future__ import annotations
@@ -21,11 +20,14 @@ import math
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 from verification.framework import Check, StudyContext, StudyResult, markdown_table, register
 from verification.studies.common import plot_history, provenance_note
 from verification.studies.step_common import (
+    BAND,
     ENSEMBLE_JITTER,
+    MESH_CHANGE,
     MONITOR,
     SETUP_GEOMETRY,
     SETUP_MPPM,
@@ -37,24 +39,40 @@ from verification.studies.step_common import (
     mppm_face_separation,
     mppm_run,
     mppm_separation,
+    reached_check,
     relative_change,
     run_root,
     run_threads,
     whole_run_rate,
 )
 
-MESH_CHANGE = 0.03
-BAND = 0.10
 FULL = (389, {17: (1, 2, 3, 4), 34: (1, 2, 3)})
 QUICK = (100, {9: (1, 2, 3)})
 QUICK_END = 30.0
+CONFIDENCE = 0.95
 
 
-def _mean_and_error(values: list[float]) -> tuple[float, float, float]:
-    """Mean, sample standard deviation (ddof 1) and standard error of the mean of ``values``."""
+def _mean_and_error(values: list[float]) -> tuple[float, float, float, int]:
+    """Mean, sample standard deviation (ddof 1), standard error of the mean and count of the finite ``values``."""
     data = np.asarray(values, dtype=float)
+    data = data[np.isfinite(data)]
+    if not data.size:
+        return math.nan, math.nan, math.nan, 0
     std = float(data.std(ddof=1)) if data.size > 1 else math.nan
-    return float(data.mean()), std, std / math.sqrt(data.size)
+    return float(data.mean()), std, std / math.sqrt(data.size), int(data.size)
+
+
+def _welch_half_width(fine: tuple[float, float, float, int], coarse: tuple[float, float, float, int]
+                      ) -> tuple[float, float, float]:
+    """``(standard error, Welch-Satterthwaite degrees of freedom, half-width of the CONFIDENCE
+    interval)`` of the relative change ``fine_mean / coarse_mean - 1`` of two independent ensembles
+    (delta method: ``se^2 = (se_f^2 + (f/c)^2 se_c^2) / c^2``; Student's t with Welch's degrees of freedom)."""
+    (f, _, se_f, n_f), (c, _, se_c, n_c) = fine, coarse
+    a, b = se_f ** 2, (f / c) ** 2 * se_c ** 2
+    error = math.sqrt(a + b) / abs(c)
+    dof = (a + b) ** 2 / (a ** 2 / (n_f - 1) + b ** 2 / (n_c - 1)) if n_f > 1 and n_c > 1 else math.nan
+    quantile = float(stats.t.ppf(0.5 + CONFIDENCE / 2, dof)) if math.isfinite(dof) else math.nan
+    return error, dof, quantile * error
 
 
 @register("step_ensemble", report="step")
@@ -63,10 +81,10 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
     re, plan = FULL if ctx.full else QUICK
     root = run_root(ctx)
     rows, summary, checks, runs, histories = [], [], [], {}, {}
-    means: dict[int, dict[str, tuple[float, float, float]]] = {}
+    means: dict[int, dict[str, tuple[float, float, float, int]]] = {}
     for n in ctx.cases(tuple(plan), "step ensemble"):
         end = mppm_end_time(root, n, re, START_TIME) if ctx.full else QUICK_END
-        members = {"x1/S": [], "x1/S from faces": [], "faces, mean last 1/4": []}
+        members: dict[str, list[float]] = {"x1/S": [], "x1/S from faces": [], "faces, mean last 1/4": []}
         for seed in plan[n]:
             stepper, state, note = mppm_run(root, re, "sd", n, end, seed=seed)
             runs[f"SD Re {re} n_h {n} seed {seed} to t = {state.time:.4g}"] = state
@@ -79,23 +97,16 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
                    "M particle-steps/s (whole run)": whole_run_rate(state), "threads": run_threads(state),
                    "note": note}
             rows.append(row)
-            for key, values in members.items():
-                values.append(row[key])
+            for key, values in members.items():  # a member that blew up is left out of the statistics
+                values.append(math.nan if note else row[key])
             histories[f"n_h {n} seed {seed}"] = history
-            checks.append(Check("step_ensemble", f"SD Re {re} n_h {n} seed {seed} reached t = {end:g}",
-                                state.time / end, 1.0 - 1e-9, 1.0 + 1e-9, "issue 4: no blow-up over the run"))
+            checks.append(reached_check("step_ensemble", f"SD Re {re} n_h {n} seed {seed}", state, end))
         means[n] = {key: _mean_and_error(values) for key, values in members.items()}
-        for key, (mean, std, error) in means[n].items():
-            summary.append({"n_h": n, "members": len(plan[n]), "quantity": key, "ensemble mean": mean,
+        for key, (mean, std, error, count) in means[n].items():
+            summary.append({"n_h": n, "members": count, "quantity": key, "ensemble mean": mean,
                             "std between members": std, "standard error of the mean": error,
                             "std / mean": std / mean, "Armaly": armaly_at(re),
                             "mean rel. diff.": relative_change(mean, armaly_at(re))})
-        scatter = means[n]["x1/S"][1] / means[n]["x1/S"][0]
-        checks.append(Check("step_ensemble", f"SD Re {re} n_h {n}: std of the end x1/S between members / mean",
-                            scatter, 0.0, MESH_CHANGE,
-                            "one run per mesh can only test the 3 % mesh-change target if the realization scatter "
-                            "of a single end value is below it (a scatter above 3 % means single runs cannot tell "
-                            "meshes apart)"))
     meshes = tuple(plan)
     finest = meshes[-1]
     checks.append(Check("step_ensemble", f"SD Re {re}: |ensemble-mean x1/S - Armaly| / Armaly on n_h = {finest}",
@@ -104,18 +115,23 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
     changes = []
     if len(meshes) >= 2:
         coarse = meshes[-2]
+        level = f"{100 * CONFIDENCE:g} %"
         for key in ("x1/S", "faces, mean last 1/4"):
-            (fine_mean, _, fine_error), (coarse_mean, _, coarse_error) = means[finest][key], means[coarse][key]
-            change = relative_change(fine_mean, coarse_mean)
-            error = math.hypot(fine_error, coarse_error) / coarse_mean
-            changes.append({"quantity": key, f"mean n_h {coarse}": coarse_mean, f"mean n_h {finest}": fine_mean,
-                            "change": change, "standard error of the change": error,
-                            "change - 2 s.e.": change - 2 * error, "change + 2 s.e.": change + 2 * error})
+            change = relative_change(means[finest][key][0], means[coarse][key][0])
+            error, dof, half = _welch_half_width(means[finest][key], means[coarse][key])
+            changes.append({"quantity": key, f"mean n_h {coarse}": means[coarse][key][0],
+                            f"mean n_h {finest}": means[finest][key][0], "change": change,
+                            "standard error": error, "Welch dof": dof, f"{level} low": change - half,
+                            f"{level} high": change + half})
             checks.append(Check("step_ensemble", f"SD Re {re}: ensemble-mean {key} change n_h {coarse} -> {finest}",
                                 abs(change), 0.0, MESH_CHANGE,
                                 "issue 4 target: below 3 % between the two finest meshes, on the means of "
-                                f"{len(plan[coarse])} and {len(plan[finest])} realizations (their standard error is "
-                                "in the table)", target=True))
+                                f"{means[coarse][key][3]} and {means[finest][key][3]} realizations (the {level} "
+                                "interval is in the table)", target=True))
+            checks.append(Check("step_ensemble", f"SD Re {re}: {key}, half-width of the {level} interval of the "
+                                "mesh change", half, 0.0, MESH_CHANGE,
+                                "the ensemble must be large enough to resolve the 3 % target: an interval wider "
+                                "than the target cannot tell a mesh change of 3 % from none"))
     plot = plot_history(ctx.figure_dir / f"step_ensemble_x1_history_re{re}.png", histories, MONITOR,
                         "x1/S (faces)", f"MPPM SD ensemble, Re = {re}")
     size = ("Re 389, n_h = 17 and 34, to the end time of step_mppm" if ctx.full
@@ -129,8 +145,11 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
                 "field; 'faces, mean last 1/4': the time mean of the face-x1 history over the last quarter of the "
                 "run; 'M particle-steps/s (whole run)': mean particle count x steps / the run's stepping seconds "
                 "(checkpoint writes left out), with the numba thread count its checkpoint recorded (this machine is "
-                "shared: a run's rate includes the slow stretches of the host). Ensemble statistics: mean over members, std with ddof 1, standard error std/sqrt(members); "
-                "the error of a mesh change combines the two means' standard errors.\n\nMembers:\n\n"
+                "shared: a run's rate includes the slow stretches of the host). Ensemble statistics: mean over "
+                "members (a member that blew up is left out), std with ddof 1, standard error std/sqrt(members); "
+                "the mesh change of the means has the delta-method standard error of a ratio of two independent "
+                f"means and a {100 * CONFIDENCE:g} % Student-t interval with Welch's degrees of freedom (with 3-4 "
+                "members per mesh a normal interval would be too narrow).\n\nMembers:\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\nEnsemble statistics:\n\n"
                 f"{markdown_table(pd.DataFrame(summary), '{:.4g}')}\n\n"
                 + (f"Mesh change of the ensemble means:\n\n{markdown_table(pd.DataFrame(changes), '{:.4g}')}\n\n"

@@ -147,13 +147,25 @@ def settings_from_meta(saved: dict) -> Settings:
     return Settings(**{**LEGACY_SETTINGS, **saved})
 
 
+#: Case parameters added after checkpoints were first written, with the value every earlier run had
+#: (the step's lattice jitter and its seed): a checkpoint without them is a run with these values.
+LEGACY_CASE = {"jitter": 0.0, "seed": 0}
+
+
+def _saved_case(saved: object, case: dict[str, object]) -> object:
+    """The case stored in a checkpoint, with the :data:`LEGACY_CASE` parameters of ``case`` that it predates."""
+    if not isinstance(saved, dict):
+        return saved
+    return {**{key: value for key, value in LEGACY_CASE.items() if key in case}, **saved}
+
+
 def _saved_run(checkpoint: Path, case: dict[str, object], settings: Settings) -> State | None:
     """The state in ``checkpoint`` when it holds a run of ``case`` with ``settings``, else None."""
     if not checkpoint.exists():
         return None
     saved, meta = load_state(checkpoint)
     saved_settings = meta.get("settings")
-    if meta.get("case") == case and isinstance(saved_settings, dict) \
+    if _saved_case(meta.get("case"), case) == case and isinstance(saved_settings, dict) \
             and asdict(settings_from_meta(saved_settings)) == asdict(settings):
         return saved
     return None
