@@ -61,7 +61,8 @@ X1_NOTE = ("x1 from the particle velocities sampled by the quadratic least-squar
            "otherwise it includes the remaining drift. The mesh-change target is checked on the end values and on "
            "these late means: an end value is one sample of a fluctuating x1, and two runs whose pressure differs "
            "only in round-off (1e-11) ended 1.2 % apart on n_h = 17 at Re 389 (8.05 and 8.15) while their late means "
-           "agreed to 0.2 %.")
+           "agreed to 0.2 %. Study step_ensemble repeats the SD runs from jittered lattices (several realizations per "
+           "mesh) and tests the target on the ensemble means with a Student-t interval.")
 END_NOTE = (f"runs are continued to t = {STEADY_END:g} where the FV reference on the same mesh is not steady at "
             "t = 100 (Armaly measured the steady flow; the FV table shows x1/S still growing after t = 100 at Re 389)")
 PS_NOTE = (" (PS is not run on n_h = 34: each such run to t = 100 takes about an hour of this shared 2-core machine, "
