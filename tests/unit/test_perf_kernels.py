@@ -17,6 +17,7 @@ from partflow.mppm.interpolation import cell_grid, interpolate_to_points
 from partflow.mppm.time_stepping import explicit_diffusion_limit
 from partflow.operators import Box, build_operators, neighbour_lists, spatial_order
 from partflow.operators.impl.neighbour_kernels import wrap_periodic
+from partflow.operators.impl.operator_kernels import _invert_1d, _invert_2d
 
 
 def _as_sets(indptr, indices):
@@ -98,6 +99,42 @@ def test_assembly_matches_the_dense_reference(method, dimension, periodic):
         np.testing.assert_allclose(ops.gradient[k].toarray() / gscale, grad[k] / gscale, rtol=0, atol=1e-12)
     if method == "sd":
         np.testing.assert_allclose(ops.condition_number, kappa, rtol=1e-9)
+
+
+def test_block_inverse_of_the_sd_matrix_matches_lapack():
+    """The Schur-complement inverse (no pivot search) against numpy's LU inverse and 1-norm condition
+    number, on moment matrices of flattening neighbourhoods (kappa grows like scale^-4), within the
+    forward error eps kappa; past NUMERICALLY_SINGULAR the condition is reported as inf."""
+    rng = np.random.default_rng(11)
+    for scale in (1.0, 0.1, 1e-2, 1e-3, 1e-5):
+        offsets = rng.uniform(-1.0, 1.0, size=(30, 2))
+        x, y = offsets[:, 0], offsets[:, 1] * scale
+        g = 1.0 / np.hypot(x, y)
+        tests = np.array([x * g, y * g, x * x * g, x * y * g, y * y * g])
+        cmat = tests @ np.array([x, y, x * x / 2, x * y, y * y / 2]).T
+        inverse = np.empty((5, 5))
+        kappa = _invert_2d(cmat.copy(), inverse)
+        expected = np.linalg.cond(cmat, 1)
+        if expected > 1e15:
+            assert kappa == np.inf
+            continue
+        reference = np.linalg.inv(cmat)
+        assert kappa == pytest.approx(expected, rel=1e-13 * expected)
+        np.testing.assert_allclose(inverse, reference, rtol=0, atol=1e-13 * expected * np.abs(reference).max())
+    small = np.empty((2, 2))
+    assert _invert_1d(cmat[:2, :2].copy(), small) == pytest.approx(np.linalg.cond(cmat[:2, :2], 1), rel=1e-12)
+    np.testing.assert_allclose(small, np.linalg.inv(cmat[:2, :2]), rtol=1e-12)
+
+
+def test_block_inverse_reports_a_singular_block_as_infinite_condition():
+    rng = np.random.default_rng(12)
+    a = np.array([[2.0, 0.3], [0.3, 1.0]])
+    b, e = rng.standard_normal((2, 3)), rng.standard_normal((3, 2))
+    singular_schur = np.block([[a, b], [e, e @ np.linalg.solve(a, b)]])  # D = E A^-1 B: S = 0
+    singular_gradient = np.block([[np.ones((2, 2)), b], [e, np.eye(3)]])
+    for cmat in (singular_schur, singular_gradient):
+        assert _invert_2d(cmat, np.empty((5, 5))) == np.inf
+    assert _invert_1d(np.ones((2, 2)), np.empty((2, 2))) == np.inf
 
 
 @pytest.mark.parametrize("method", ["ps", "sd"])
@@ -197,7 +234,9 @@ def test_lockstep_components_stop_on_their_own():
 def test_explicit_diffusion_limit_is_the_gershgorin_bound_of_the_chosen_rows():
     lap, nf, _ = _cavity_laplacian()
     row_abs = np.asarray(abs(lap[:nf]).sum(axis=1)).ravel()
-    assert explicit_diffusion_limit(lap, 0.01, rows=nf) == 2.0 / (0.01 * float(row_abs.max()))
+    # scipy sums each row in its own order, so the bound agrees to round-off, not bit for bit
+    assert explicit_diffusion_limit(lap, 0.01, rows=nf) == pytest.approx(2.0 / (0.01 * float(row_abs.max())),
+                                                                          rel=1e-14)
     assert explicit_diffusion_limit(lap[:nf], 0.01) == explicit_diffusion_limit(lap, 0.01, rows=nf)
     assert explicit_diffusion_limit(lap.tocoo(), 0.01) == explicit_diffusion_limit(lap, 0.01)
     with pytest.raises(InvalidArgumentError, match="rows = 0"):
