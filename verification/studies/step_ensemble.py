@@ -9,9 +9,11 @@ within its lattice cell by up to ``ENSEMBLE_JITTER / 2`` spacings, ``numpy.rando
 seeds 1, 2, ...; the flow starts from rest in every member) and reports the ensemble mean, its
 standard error, and the mesh change of the means with a Student-t interval.
 
-Full size: Re 389 (the seed's case where the end value was in doubt), SD, n_h = 17 (4 members) and
-34 (3 members: each run to t = 300 takes 30-45 minutes on this machine's two cores, depending on the
-host's load), to the same end time as ``step_mppm``. Quick size: Re 100, SD, n_h = 9, 3 members to t = 30.
+Full size: Re 389 (the seed's case where the end value was in doubt), SD, n_h = 17 (8 members: its
+end values scatter about ten times more than the fine mesh's, so its members set the width of the
+interval; each run takes about 4 minutes) and 34 (3 members: each run to t = 300 takes 30-45 minutes
+on this machine's two cores, depending on the host's load), to the same end time as ``step_mppm``.
+Quick size: Re 100, SD, n_h = 9, 3 members to t = 30.
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ from verification.studies.step_common import (
     whole_run_rate,
 )
 
-FULL = (389, {17: (1, 2, 3, 4), 34: (1, 2, 3)})
+FULL = (389, {17: (1, 2, 3, 4, 5, 6, 7, 8), 34: (1, 2, 3)})
 QUICK = (100, {9: (1, 2, 3)})
 QUICK_END = 30.0
 CONFIDENCE = 0.95
