@@ -163,20 +163,25 @@ def _cavity_laplacian(side=20):
     return ops.laplacian, fluid.shape[0], walls.shape[0]
 
 
+def _rows(lap):
+    """``(starts, ends, indices, data)`` of the rows of a CSR matrix, as the diffusion kernels take them."""
+    return lap.indptr[:-1], lap.indptr[1:], lap.indices, lap.data
+
+
 def test_implicit_diffusion_matches_a_direct_solve():
     lap, nf, nw = _cavity_laplacian()
     rng = np.random.default_rng(1)
     values = rng.standard_normal((nf + nw, 2))
     a = 2e-4
     out = values[:nf].copy()
-    iterations = implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, a, 1e-12, 500, out)
+    iterations = implicit_diffusion(*_rows(lap), nf, values, a, 1e-12, 500, out)
     assert iterations > 0
     system = (sp.eye(nf) - a * lap[:nf, :nf]).tocsc()
     rhs = values[:nf] + a * (lap[:nf, nf:] @ values[nf:])
     exact = np.column_stack([spla.spsolve(system, rhs[:, k]) for k in range(2)])
     np.testing.assert_allclose(out, exact, rtol=0, atol=1e-10 * np.abs(exact).max())
     again = values[:nf].copy()
-    implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values.copy(), a, 1e-12, 500, again)
+    implicit_diffusion(*_rows(lap), nf, values.copy(), a, 1e-12, 500, again)
     assert np.array_equal(again, out)
 
 
@@ -195,7 +200,7 @@ def test_implicit_diffusion_does_not_depend_on_the_thread_count():
                 numba.set_num_threads(count)
                 out = values[:nf].copy()
                 a = 4.0 / side**2  # the diffusion number a / h^2 = 4 of the 20 x 20 cases
-                assert implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, a, 1e-10, 500, out) > 0
+                assert implicit_diffusion(*_rows(lap), nf, values, a, 1e-10, 500, out) > 0
                 results.append(out)
         finally:
             numba.set_num_threads(threads)
@@ -211,7 +216,7 @@ def test_bicgstab_breakdown_returns_minus_one_at_once():
     data = np.array([0.0, -1.0, 2.0, 1.0])
     values = np.array([[1.0, 0.0], [1.0, 0.0]])
     out = np.zeros((2, 2))
-    assert implicit_diffusion(indptr, indices, data, 2, values, 1.0, 1e-10, 500, out) == -1
+    assert implicit_diffusion(indptr[:-1], indptr[1:], indices, data, 2, values, 1.0, 1e-10, 500, out) == -1
     assert np.array_equal(out, np.zeros((2, 2)))
 
 
@@ -221,14 +226,14 @@ def test_lockstep_components_stop_on_their_own():
     values = np.zeros((nf + nw, 2))
     values[:, 0] = np.random.default_rng(5).standard_normal(nf + nw)
     out = values[:nf].copy()
-    iterations = implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, 0.01, 1e-10, 500, out)
+    iterations = implicit_diffusion(*_rows(lap), nf, values, 0.01, 1e-10, 500, out)
     assert iterations > 0 and np.all(out[:, 1] == 0.0)
     both = values.copy()
     both[:, 1] = both[:, 0]
     twin = both[:nf].copy()
-    implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, both, 0.01, 1e-10, 500, twin)
+    implicit_diffusion(*_rows(lap), nf, both, 0.01, 1e-10, 500, twin)
     assert np.array_equal(twin[:, 0], out[:, 0]) and np.array_equal(twin[:, 1], out[:, 0])
-    assert implicit_diffusion(lap.indptr, lap.indices, lap.data, nf, values, 0.01, 1e-14, 1, values[:nf].copy()) == -1
+    assert implicit_diffusion(*_rows(lap), nf, values, 0.01, 1e-14, 1, values[:nf].copy()) == -1
 
 
 def test_explicit_diffusion_limit_is_the_gershgorin_bound_of_the_chosen_rows():

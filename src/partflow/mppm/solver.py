@@ -33,7 +33,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.mppm.diagnostics import recirculation_flow_rate
@@ -44,10 +43,19 @@ from partflow.mppm.particles import manage_particles
 from partflow.mppm.pressure import PressureSolver
 from partflow.mppm.time_stepping import convective_time_step, diffusion_number, explicit_diffusion_limit
 from partflow.mppm.walls import WallParticles, keep_inside
-from partflow.operators import Box, build_operators, spatial_order
+from partflow.operators import ROWS_PER_BLOCK, Box, PaddedLaplacian, padded_laplacian, spatial_order
 from partflow.validation import check_choice, check_real
 
 SCHEMES = ("explicit", "implicit")
+#: Entries a row block of the Laplacian gets (:meth:`Stepper.laplacian`): BLOCK_MARGIN times its
+#: rows times the previous step's entries per row, plus BLOCK_SLACK.
+BLOCK_MARGIN = 1.08
+BLOCK_SLACK = 128
+
+
+def _block_rows(n: int) -> np.ndarray:
+    """Rows in each block of :data:`partflow.operators.ROWS_PER_BLOCK` of an ``n``-row Laplacian."""
+    return np.minimum(ROWS_PER_BLOCK, n - ROWS_PER_BLOCK * np.arange((n + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK))
 HISTORY_COLUMNS = ("time", "dt", "residual", "monitor", "particles", "diffusion_number", "max_speed")
 Constraint = Callable[[np.ndarray, float], np.ndarray]
 Outflow = Callable[[np.ndarray], None]
@@ -172,6 +180,7 @@ class Stepper:
         self.problem = problem
         self.settings = settings
         self.pressure_solver = PressureSolver(problem.mesh)
+        self._entries_per_row: np.ndarray | None = None  # per row block of the last Laplacian
         mesh = problem.mesh
         self.box = Box(lower=mesh.lower, upper=mesh.upper, periodic=(False, False))
         if settings.dt is not None:
@@ -181,20 +190,35 @@ class Stepper:
                     f"dt = {settings.dt:g} exceeds the convective stability limit h_p/U = {limit:g}; "
                     f"allowed range (0, {limit:g}]")
 
-    def laplacian(self, positions: np.ndarray) -> sp.csr_matrix:
-        """PS/SD Laplacian of fluid + wall particles (rows and columns: fluid first, then walls)."""
-        cloud = np.concatenate([positions, self.problem.walls.positions])
-        ops = build_operators(cloud, self.problem.influence_radius, method=self.settings.diffusion, box=self.box,
-                              gradient=False, max_condition=self.settings.max_condition)
-        return ops.laplacian
+    def laplacian(self, positions: np.ndarray) -> PaddedLaplacian:
+        """PS/SD Laplacian of fluid + wall particles (rows and columns: fluid first, then walls).
 
-    def time_step(self, state: State, laplacian: sp.csr_matrix, t_end: float) -> float:
+        Assembled by :func:`partflow.operators.padded_laplacian` (no counting pass): each block of rows
+        gets its rows times the entries per row of the densest of the previous call's blocks around
+        it, times :data:`BLOCK_MARGIN`, plus :data:`BLOCK_SLACK`, and stores its unused tail as explicit
+        zeros (the first call, and a block that does not fit, take the exact two-pass assembly)."""
+        cloud = np.concatenate([positions, self.problem.walls.positions])
+        rows = _block_rows(cloud.shape[0])
+        capacity = None
+        if self._entries_per_row is not None:
+            last = self._entries_per_row
+            # a block's rows shift by the particles added and removed before it: take the densest
+            # of the previous step's blocks around it (and of all for blocks that are new)
+            around = np.maximum(np.maximum(last, np.r_[last[1:], last[-1]]), np.r_[last[0], last[:-1]])
+            rate = np.r_[around, np.full(max(rows.size - last.size, 0), last.max())][:rows.size]
+            capacity = np.ceil(rows * rate * BLOCK_MARGIN).astype(np.int64) + BLOCK_SLACK
+        laplacian = padded_laplacian(cloud, self.problem.influence_radius, method=self.settings.diffusion,
+                                     box=self.box, block_capacity=capacity, max_condition=self.settings.max_condition)
+        self._entries_per_row = laplacian.used / rows
+        return laplacian
+
+    def time_step(self, state: State, laplacian: PaddedLaplacian, t_end: float) -> float:
         """``dt`` from the CFL rule (or the fixed ``dt``), capped by the explicit diffusion limit
         and shortened to land on ``t_end``."""
         speed = max(self.problem.velocity_scale, float(np.abs(state.velocities).max(initial=0.0)))
         dt = self.settings.dt or convective_time_step(self.problem.spacing, speed, self.settings.cfl)
         if self.settings.scheme == "explicit":
-            limit = explicit_diffusion_limit(laplacian, self.problem.viscosity, rows=state.positions.shape[0])
+            limit = explicit_diffusion_limit(laplacian.matrix, self.problem.viscosity, rows=state.positions.shape[0])
             if self.settings.dt is not None and dt > limit:
                 raise InvalidArgumentError(
                     f"dt = {dt:g} exceeds the explicit diffusion limit {limit:g} of this cloud "
@@ -203,14 +227,15 @@ class Stepper:
             dt = min(dt, 0.9 * limit)
         return min(dt, t_end - state.time)
 
-    def diffuse(self, velocities: np.ndarray, laplacian: sp.csr_matrix, dt: float, step: int,
+    def diffuse(self, velocities: np.ndarray, laplacian: PaddedLaplacian, dt: float, step: int,
                 time: float) -> np.ndarray:
         """Intermediate velocity ``u*`` (explicit or semi-implicit, see the module docstring)."""
         nf = velocities.shape[0]
         a = dt * self.problem.viscosity
         values = np.concatenate([velocities, self.problem.walls.velocities])
         out = velocities.copy()
-        csr = (laplacian.indptr, laplacian.indices, laplacian.data)
+        matrix = laplacian.matrix
+        csr = (matrix.indptr[:-1], laplacian.row_ends, matrix.indices, matrix.data)
         if self.settings.scheme == "explicit":
             explicit_diffusion(*csr, nf, values, a, out)
             return out

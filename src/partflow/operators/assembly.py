@@ -8,13 +8,14 @@ gradient and Laplacian of a particle cloud (seed slides "Velocity Diffusion" and
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
 
 from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError
 from partflow.operators.box import Box
-from partflow.operators.impl.neighbour_kernels import count_neighbours
+from partflow.operators.impl.neighbour_kernels import CHUNK, CellList, count_neighbours
 from partflow.operators.impl.operator_kernels import (
     STATUS_OK,
     STATUS_TOO_FEW_NEIGHBOURS,
@@ -103,6 +104,42 @@ def _raise_degenerate(status: np.ndarray, pts: np.ndarray, counts: np.ndarray, m
                                        neighbour_count=int(counts[i]), condition_number=kappa)
 
 
+def _checked_inputs(positions: object, re: object, method: object, box: object,
+                    max_condition: object) -> tuple[str, np.ndarray, float, float]:
+    """``(method, positions as a checked (n, d) array, re, max_condition)`` of an assembly call."""
+    chosen = check_choice("method", method, METHODS)
+    if not isinstance(box, Box):
+        raise InvalidArgumentError(f"box must be a partflow.operators.Box, got {type(box).__name__}")
+    pts = _check_cloud(positions, box, minimum=2)
+    radius = _check_radius(re, box)
+    _check_spacing(radius, pts, box)
+    return chosen, pts, radius, check_real("max_condition", max_condition, low=1.0)
+
+
+def _run_kernel(method: str, pts: np.ndarray, radius: float, cells: CellList, op_indptr: np.ndarray, nnz: int,
+                laplacian: bool, gradient: bool, kappa_max: float, blocks: np.ndarray, width: int,
+                lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None,
+                                              np.ndarray]:
+    """The PS or SD kernel on ``nnz`` entries in the exact layout (``blocks`` empty) or the block layout
+    (:func:`padded_laplacian`); returns indices, Laplacian and gradient data, status, condition
+    numbers (SD) and the entries each block used (block layout)."""
+    n, d = pts.shape
+    op_indices = np.empty(nnz, dtype=np.int32)
+    lap_data = np.empty(nnz if laplacian else 0)
+    grad_data = np.empty((d, nnz) if gradient else (d, 0))
+    status = np.empty(n, dtype=np.int64)
+    used = np.zeros(max(blocks.size - 1, 0), dtype=np.int64)
+    condition = None
+    if method == "ps":
+        particle_smoothing_kernel(pts, radius, cells, op_indptr, op_indices, laplacian, gradient, lap_data,
+                                  grad_data, status, blocks, width, lengths, used)
+    else:
+        condition = np.empty(n)
+        smoothing_difference_kernel(pts, radius, cells, op_indptr, op_indices, laplacian, gradient, kappa_max,
+                                    lap_data, grad_data, condition, status, blocks, width, lengths, used)
+    return op_indices, lap_data, grad_data, status, condition, used
+
+
 def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
                     laplacian: bool = True, gradient: bool = True,
                     max_condition: float = DEFAULT_MAX_CONDITION) -> ParticleOperators:
@@ -117,13 +154,7 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
     Raises :class:`DegenerateNeighbourhoodError` naming the first particle whose neighbourhood
     cannot support the operator, and :class:`InvalidArgumentError` for bad arguments.
     """
-    chosen = check_choice("method", method, METHODS)
-    if not isinstance(box, Box):
-        raise InvalidArgumentError(f"box must be a partflow.operators.Box, got {type(box).__name__}")
-    pts = _check_cloud(positions, box, minimum=2)
-    radius = _check_radius(re, box)
-    _check_spacing(radius, pts, box)
-    kappa_max = check_real("max_condition", max_condition, low=1.0)
+    chosen, pts, radius, kappa_max = _checked_inputs(positions, re, method, box, max_condition)
     for flag, value in (("laplacian", laplacian), ("gradient", gradient)):
         if not isinstance(value, bool | np.bool_):
             raise InvalidArgumentError(f"{flag} must be True or False, got {value!r}")
@@ -134,18 +165,9 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
     indptr = count_neighbours(pts, radius, cells)
     op_indptr = operator_indptr(indptr)
     nnz = int(op_indptr[-1])
-    op_indices = np.empty(nnz, dtype=np.int32)
-    lap_data = np.empty(nnz if laplacian else 0)
-    grad_data = np.empty((d, nnz) if gradient else (d, 0))
-    status = np.empty(n, dtype=np.int64)
-    condition = None
-    if chosen == "ps":
-        particle_smoothing_kernel(pts, radius, cells, op_indptr, op_indices, laplacian, gradient, lap_data,
-                                  grad_data, status)
-    else:
-        condition = np.empty(n)
-        smoothing_difference_kernel(pts, radius, cells, op_indptr, op_indices, laplacian, gradient, kappa_max,
-                                    lap_data, grad_data, condition, status)
+    op_indices, lap_data, grad_data, status, condition, _ = _run_kernel(
+        chosen, pts, radius, cells, op_indptr, nnz, laplacian, gradient, kappa_max, np.empty(0, dtype=np.int64), 0,
+        np.empty(0, dtype=np.int64))
     counts = np.diff(indptr)
     _raise_degenerate(status, np.asarray(positions, dtype=float), counts, chosen, condition, kappa_max, radius)
 
@@ -159,6 +181,64 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
         method=chosen, re=radius, laplacian=lap_matrix,
         gradient=tuple(matrices) if gradient else None,
         neighbour_count=counts, condition_number=condition)
+
+
+#: Rows per block of :func:`padded_laplacian` (the kernels' chunk of rows).
+ROWS_PER_BLOCK = CHUNK
+
+
+class PaddedLaplacian(NamedTuple):
+    """:func:`padded_laplacian`'s result: the matrix (a valid CSR matrix, padding included), the end
+    of each row's own entries (``matrix.indptr[i]:row_ends[i]``, the padding after it) and the
+    entries each block needed."""
+
+    matrix: sp.csr_matrix
+    row_ends: np.ndarray
+    used: np.ndarray
+
+
+def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box, block_capacity: np.ndarray | None,
+                     max_condition: float = DEFAULT_MAX_CONDITION) -> PaddedLaplacian:
+    """The Laplacian of ``build_operators(positions, re, method=method, box=box, gradient=False)``
+    assembled without its counting pass, for a caller that rebuilds it every step (the MPPM solver).
+
+    Rows go in blocks of :data:`ROWS_PER_BLOCK`; block ``b`` may fill ``block_capacity[b]`` entries,
+    row after row, and the unused tail of each block is stored as explicit zeros in the block's last
+    row (column: that row). Each row therefore holds the entries of the exact assembly in the same
+    order, then zeros: the same operator. Returns a :class:`PaddedLaplacian`; its ``used[b]``, the
+    entries block ``b`` needed, sizes the caller's next call. When ``block_capacity`` is None or a
+    block does not fit, the exact two-pass assembly is used (no padding) and ``used`` is taken from
+    it. Errors as :func:`build_operators`.
+    """
+    chosen, pts, radius, kappa_max = _checked_inputs(positions, re, method, box, max_condition)
+    n, blocks_count = pts.shape[0], (pts.shape[0] + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK
+    cells = cell_list(pts, radius, box)
+    if block_capacity is not None:
+        capacity = check_finite_array("block_capacity", block_capacity, ndim=1, shape=(blocks_count,))
+        if capacity.min() < 1 or not np.all(capacity == np.round(capacity)):
+            raise InvalidArgumentError(f"block_capacity must hold {blocks_count} integers >= 1 "
+                                       f"(entries per block of {ROWS_PER_BLOCK} rows)")
+        blocks = np.concatenate([[0], np.cumsum(capacity.astype(np.int64))])
+        width = int(min(capacity.max(), 4 * capacity.max() // ROWS_PER_BLOCK + 64))
+        op_indptr = np.empty(n + 1, dtype=np.int64)
+        op_indptr[n] = blocks[-1]
+        lengths = np.empty(n, dtype=np.int64)
+        op_indices, lap_data, _, status, condition, used = _run_kernel(
+            chosen, pts, radius, cells, op_indptr, int(blocks[-1]), True, False, kappa_max, blocks, width, lengths)
+        if used.min() >= 0:
+            _raise_degenerate(status, np.asarray(positions, dtype=float), lengths, chosen, condition, kappa_max,
+                              radius)
+            return PaddedLaplacian(sp.csr_matrix((lap_data, op_indices, op_indptr), shape=(n, n)),
+                                   op_indptr[:-1] + lengths + 1, used)
+    indptr = count_neighbours(pts, radius, cells)
+    op_indptr = operator_indptr(indptr)
+    op_indices, lap_data, _, status, condition, _ = _run_kernel(
+        chosen, pts, radius, cells, op_indptr, int(op_indptr[-1]), True, False, kappa_max,
+        np.empty(0, dtype=np.int64), 0, np.empty(0, dtype=np.int64))
+    _raise_degenerate(status, np.asarray(positions, dtype=float), np.diff(indptr), chosen, condition, kappa_max,
+                      radius)
+    used = np.diff(op_indptr[np.minimum(np.arange(blocks_count + 1) * ROWS_PER_BLOCK, n)])
+    return PaddedLaplacian(sp.csr_matrix((lap_data, op_indices, op_indptr), shape=(n, n)), op_indptr[1:], used)
 
 
 def _apply(positions: np.ndarray, values: np.ndarray, re: float, method: str, box: Box | None,

@@ -1,6 +1,9 @@
 """Numba kernels of the MPPM intermediate (diffusion) step on an assembled CSR Laplacian.
 
 Rows ``0..nf-1`` of the Laplacian belong to fluid particles, columns ``nf..`` to wall particles.
+Row ``i`` is ``starts[i]:ends[i]`` (``indptr[:-1]`` and ``indptr[1:]`` of a CSR matrix; the row ends
+of the real entries for the block-padded matrix of :func:`partflow.operators.padded_laplacian`, so
+its padding is never read).
 Written without BLAS so that OpenBLAS threads never compete with numba's thread pool; positions in a
 CSR row are unsigned, which spares numba's negative-index wrap-around on each access. Every sum
 has a fixed order (explicit partial sums, or a reassociated loop that only loads), so a run is
@@ -14,12 +17,12 @@ import numpy as np
 
 
 @nb.njit(cache=True, parallel=True)
-def explicit_diffusion(indptr, indices, data, nf, values, a, out):
+def explicit_diffusion(starts, ends, indices, data, nf, values, a, out):
     """``out_i = u_i + a sum_j L_ij u_j`` for the fluid rows (``values`` holds fluid then wall rows)."""
     for i in nb.prange(nf):
         s0 = 0.0
         s1 = 0.0
-        for s in range(np.uint64(indptr[i]), np.uint64(indptr[i + 1])):
+        for s in range(np.uint64(starts[i]), np.uint64(ends[i])):
             j = indices[s]
             s0 += data[s] * values[j, 0]
             s1 += data[s] * values[j, 1]
@@ -28,14 +31,14 @@ def explicit_diffusion(indptr, indices, data, nf, values, a, out):
 
 
 @nb.njit(cache=True, inline="always")
-def _row_dots(indptr, indices, data, i, x):
+def _row_dots(starts, ends, indices, data, i, x):
     """``(sum_s L_is x[0, j], sum_s L_is x[1, j])`` over row ``i`` (``x`` zero beyond the fluid rows):
     the row is read once for both components, each summed in four interleaved partial sums (a
     30-term row is bound by the latency of the additions). Unsigned positions spare numba's
     negative-index wrap-around on every load."""
     one = np.uint64(1)
-    end = np.uint64(indptr[i + 1])
-    s = np.uint64(indptr[i])
+    end = np.uint64(ends[i])
+    s = np.uint64(starts[i])
     a0 = a1 = a2 = a3 = 0.0
     b0 = b1 = b2 = b3 = 0.0
     while s + np.uint64(4) <= end:
@@ -61,21 +64,21 @@ def _row_dots(indptr, indices, data, i, x):
 
 
 @nb.njit(cache=True, inline="always")
-def _apply_row(indptr, indices, data, i, a, x, out):
+def _apply_row(starts, ends, indices, data, i, a, x, out):
     """Row ``i`` of ``out[k] = (I - a L_ff) x[k]`` for both components (``x`` zero beyond the fluid rows)."""
-    s0, s1 = _row_dots(indptr, indices, data, i, x)
+    s0, s1 = _row_dots(starts, ends, indices, data, i, x)
     out[0, i] = x[0, i] - a * s0
     out[1, i] = x[1, i] - a * s1
 
 
 @nb.njit(cache=True, parallel=True)
-def _apply(indptr, indices, data, nf, a, x, out):
+def _apply(starts, ends, indices, data, nf, a, x, out):
     """``out[k] = (I - a L_ff) x[k]`` for both components of ``x`` (``(2, n)``, wall entries zero).
 
     Rows in parallel, the row read once for both components; each row's sum has a fixed order, so
     the result does not depend on the thread count."""
     for i in nb.prange(nf):
-        _apply_row(indptr, indices, data, i, a, x, out)
+        _apply_row(starts, ends, indices, data, i, a, x, out)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"reassoc"})
@@ -203,7 +206,7 @@ def _components(which, side_by_side, it, b, rtol, diag_inv, r_hat, r, p, v, t, x
 
 
 @nb.njit(cache=True)
-def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, y, r, rtol, maxiter, iterations):
+def _bicgstab(starts, ends, indices, data, nf, a, diag_inv, b, x, y, r, rtol, maxiter, iterations):
     """Jacobi-preconditioned BiCGSTAB for ``(I - a L_ff) x[k] = b[k]``, both components in lockstep,
     from ``r = (I - a L_ff) x`` (``y``: ``x`` padded with zero wall entries, as :func:`_setup` leaves them).
 
@@ -214,7 +217,7 @@ def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, y, r, rtol, maxiter,
     them; the preconditioned vectors y, z have length n with zero wall entries, so the mat-vec needs
     no test for wall columns.
     """
-    n = indptr.size - 1
+    n = starts.size
     z = np.zeros((2, n))
     p = np.zeros((2, nf))
     v = np.zeros((2, nf))
@@ -236,7 +239,7 @@ def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, y, r, rtol, maxiter,
                         active, iterations)
             if not active.any():
                 return
-            _apply(indptr, indices, data, nf, a, product, result)
+            _apply(starts, ends, indices, data, nf, a, product, result)
         _components(3, side_by_side, it, *state, r_hat, r, p, v, t, x, y, z, tol, rho, rho_new, alpha, omega, active,
                     iterations)
     for k in range(2):
@@ -245,7 +248,7 @@ def _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, y, r, rtol, maxiter,
 
 
 @nb.njit(cache=True, parallel=True)
-def _setup(indptr, indices, data, nf, values, a, y):
+def _setup(starts, ends, indices, data, nf, values, a, y):
     """One pass over the fluid rows (in parallel; each row's sums keep their order):
     ``1 / (1 - a L_ii)``, the right-hand sides ``b_k = u_k + a L_fw u_w,k`` of both components
     (rows of ``b``) and ``(I - a L_ff) y_k`` for the initial guess ``y`` (``(2, n)``, zero wall
@@ -257,7 +260,7 @@ def _setup(indptr, indices, data, nf, values, a, y):
         d = 1.0
         acc0 = 0.0
         acc1 = 0.0
-        for s in range(np.uint64(indptr[i]), np.uint64(indptr[i + 1])):
+        for s in range(np.uint64(starts[i]), np.uint64(ends[i])):
             j = indices[s]
             if j == i:
                 d -= a * data[s]
@@ -267,12 +270,12 @@ def _setup(indptr, indices, data, nf, values, a, y):
         diag_inv[i] = 1.0 / d
         b[0, i] = values[i, 0] + a * acc0
         b[1, i] = values[i, 1] + a * acc1
-        _apply_row(indptr, indices, data, i, a, y, product)
+        _apply_row(starts, ends, indices, data, i, a, y, product)
     return diag_inv, b, product
 
 
 @nb.njit(cache=True)
-def implicit_diffusion(indptr, indices, data, nf, values, a, rtol, maxiter, out):
+def implicit_diffusion(starts, ends, indices, data, nf, values, a, rtol, maxiter, out):
     """Semi-implicit intermediate step (seed slide "Projection method", step 1, with ``a = dt nu``):
     solve ``(I - a L_ff) u* = u + a L_fw u_w`` for both components (``out`` holds the initial
     guess u and receives u*) by BiCGSTAB to the relative residual ``rtol``.
@@ -281,11 +284,11 @@ def implicit_diffusion(indptr, indices, data, nf, values, a, rtol, maxiter, out)
     non-finite ``r_hat . v`` or ``rho``, or did not converge).
     """
     x = np.ascontiguousarray(out.T)
-    y = np.zeros((2, indptr.size - 1))
+    y = np.zeros((2, starts.size))
     y[:, :nf] = x
-    diag_inv, b, r = _setup(indptr, indices, data, nf, values, a, y)
+    diag_inv, b, r = _setup(starts, ends, indices, data, nf, values, a, y)
     iterations = np.empty(2, dtype=np.int64)
-    _bicgstab(indptr, indices, data, nf, a, diag_inv, b, x, y, r, rtol, maxiter, iterations)
+    _bicgstab(starts, ends, indices, data, nf, a, diag_inv, b, x, y, r, rtol, maxiter, iterations)
     out[:, :] = x.T
     return -1 if iterations.min() < 0 else iterations.max()
 

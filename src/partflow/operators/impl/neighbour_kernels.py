@@ -214,13 +214,14 @@ def scan_buffers(reach, cells, width):
 
 
 @nb.njit(cache=True, inline="always")
-def gather_neighbours(i, positions, re, reach, cells, buffers, store=True):
+def gather_neighbours(i, positions, re, reach, cells, buffers, store=True, guard=False):
     """Neighbours of particle ``i`` within re (``r^2 <= re^2``, self excluded); returns their number.
 
     With ``store`` the buffers receive the index j, x_j - x_i and y_j - y_i (minimum image through
-    the periodic shifts); the neighbour buffers need one slot more than the neighbours. Slots and
-    the count are unsigned, which spares numba's negative-index wrap-around on every access (the
-    scan is about 12 % faster).
+    the periodic shifts); the neighbour buffers need one slot more than the neighbours. With
+    ``guard`` (buffers sized by a guess) the scan stops and returns the buffer size when the
+    candidates of the next slice might not fit. Slots and the count are unsigned, which spares
+    numba's negative-index wrap-around on every access (the scan is about 12 % faster).
     """
     ranges, shifts, buf_j, buf_x, buf_y = buffers
     order = cells.order
@@ -236,6 +237,8 @@ def gather_neighbours(i, positions, re, reach, cells, buffers, store=True):
         oy = shifts[r, 1] - yi
         s = np.uint64(ranges[r, 0])
         end = np.uint64(ranges[r, 1])
+        if guard and count + (end - s) >= np.uint64(buf_j.size):
+            return np.int64(buf_j.size)
         while s < end:
             # Branch-free compaction: always write, advance only for a neighbour (the test is
             # true for about half of the candidates, so a branch would mispredict often).

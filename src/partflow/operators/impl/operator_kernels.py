@@ -2,8 +2,10 @@
 
 Each kernel gathers a particle's neighbours from the cell list into per-chunk buffers (one
 scan of the candidate slices, memory in cell order) and writes the particle's CSR row: the
-diagonal first, then the neighbours. Distances are scaled by ``re`` (rho = r/re, x = dx/re)
-so the SD moment matrix is O(1) whatever the particle spacing.
+diagonal first, then the neighbours; at the offsets of a counting pass, or (block layout, for
+:func:`partflow.operators.padded_laplacian`) one block of ``CHUNK`` rows after another in a region
+sized by the caller, the region's unused tail stored as explicit zeros. Distances are scaled by
+``re`` (rho = r/re, x = dx/re) so the SD moment matrix is O(1) whatever the particle spacing.
 Status codes per particle: 0 ok, 1 too few neighbours, 2 singular or ill-conditioned SD matrix.
 
 The per-neighbour loops run in SIMD lanes: element-wise loops (which store) are compiled without
@@ -39,6 +41,33 @@ def operator_indptr(indptr):
     for i in range(indptr.size):
         out[i] = indptr[i] + i
     return out
+
+
+@nb.njit(cache=True, inline="always")
+def _row_base(i, count, blocks, op_indptr, lengths, offset, limit, width):
+    """Where row ``i`` (``count`` neighbours) starts: ``op_indptr[i]`` in the exact layout (``blocks``
+    empty), else the block's running ``offset``, recorded in ``op_indptr[i]`` and ``lengths[i]``.
+    Returns ``(base, next offset)``; base -1 when the row does not fit its block (or its buffers)."""
+    if blocks.size == 0:
+        return op_indptr[i], offset
+    if count >= width - 1 or offset + count + 1 > limit:
+        return -1, offset
+    op_indptr[i] = offset
+    lengths[i] = count
+    return offset, offset + count + 1
+
+
+@nb.njit(cache=True)
+def _pad_block(op_indices, laplacian, gradient, want_laplacian, want_gradient, first, end, row):
+    """Entries ``first:end`` (a block's unused tail) become explicit zeros in column ``row`` (the
+    block's last row, whose extent they join)."""
+    for s in range(first, end):
+        op_indices[s] = row
+        if want_laplacian:
+            laplacian[s] = 0.0
+        if want_gradient:
+            for q in range(gradient.shape[0]):
+                gradient[q, s] = 0.0
 
 
 @nb.njit(**REDUCE)
@@ -78,24 +107,31 @@ def _ps_weights(buf_x, buf_y, count, inv_re2, weights, coef):
 
 @nb.njit(parallel=True, **VECTOR)
 def particle_smoothing_kernel(positions, re, cells, op_indptr, op_indices, want_laplacian, want_gradient,
-                              laplacian, gradient, status):
+                              laplacian, gradient, status, blocks, width, lengths, used):
     """PS rows (seed slide "Velocity Diffusion"), w = re/r - 1 for 0 < r < re:
 
     lap_i = 2d / sum_j w_ij * sum_j (phi_j - phi_i) w_ij / r_ij^2
     grad_i = d / sum_j w_ij * sum_j (phi_j - phi_i) (r_j - r_i) w_ij / r_ij^2
+
+    Layout (exact or by blocks) as in :func:`smoothing_difference_kernel`.
     """
     n, d = positions.shape
     inv_re2 = 1.0 / (re * re)
-    width = max_row_length(op_indptr)
+    padded = blocks.size > 0
+    width = width if padded else max_row_length(op_indptr)
     reach = reach_of(re, cells)
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         buffers = scan_buffers(reach, cells, width)
         buf_j, buf_x, buf_y = buffers[2], buffers[3], buffers[4]
         weights = np.empty(width)
         coef = np.empty(width)
+        offset, limit = (blocks[ch], blocks[ch + 1]) if padded else (0, 0)
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            count = gather_neighbours(i, positions, re, reach, cells, buffers)
-            base = op_indptr[i]
+            count = gather_neighbours(i, positions, re, reach, cells, buffers, True, padded)
+            base, offset = _row_base(i, count, blocks, op_indptr, lengths, offset, limit, width)
+            if base < 0:
+                used[ch] = -1
+                break
             op_indices[base] = i
             row = np.uint64(base + 1)
             for k in range(np.uint64(count)):
@@ -110,6 +146,10 @@ def particle_smoothing_kernel(positions, re, cells, op_indptr, op_indices, want_
                 for q in range(d):
                     _emit_row(gradient[q], base, count, coef, d / wsum * inv_re2, buf_x if q == 0 else buf_y)
             status[i] = STATUS_OK
+        if padded and used[ch] >= 0:
+            _pad_block(op_indices, laplacian, gradient, want_laplacian, want_gradient, offset, limit,
+                       min(n, (ch + 1) * CHUNK) - 1)
+            used[ch] = offset - blocks[ch]
 
 
 @nb.njit(**VECTOR)
@@ -318,7 +358,7 @@ def _emit_sd_row(data, base, count, coef, tests, scale):
 
 @nb.njit(parallel=True, **VECTOR)
 def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, want_laplacian, want_gradient,
-                                max_condition, laplacian, gradient, condition, status):
+                                max_condition, laplacian, gradient, condition, status, blocks, width, lengths, used):
     """SD rows: per particle solve C q = b (seed slides "Smoothing difference").
 
     C = sum_j t_j m_j^T and b = sum_j t_j (phi_j - phi_i), with the test vector
@@ -326,11 +366,18 @@ def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, wan
     (1-D: t = (x g2, x^2 g4), m = (x, x^2/2)), g2 = w/rho^2, g4 = w/rho^4. With G = C^-1 the
     coefficient of neighbour j in component k of q is (G t_j)_k: the gradient rows use k = x, y
     and the Laplacian row phi_xx + phi_yy.
+
+    Layout: exact (``blocks`` empty), rows at ``op_indptr`` from the counting pass; or by blocks of
+    ``CHUNK`` rows, block ``b`` filling ``blocks[b]:blocks[b + 1]`` row after row (``op_indptr[i]``
+    and ``lengths[i]`` written here), its unused tail explicit zeros in its last row, and
+    ``used[b]`` the entries it took, -1 if its rows did not fit (the caller then reassembles
+    exactly); ``width`` sizes the neighbour buffers of the block layout.
     """
     n, d = positions.shape
     m = 2 if d == 1 else 5
     inv_re = 1.0 / re
-    width = max_row_length(op_indptr)
+    padded = blocks.size > 0
+    width = width if padded else max_row_length(op_indptr)
     reach = reach_of(re, cells)
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         buffers = scan_buffers(reach, cells, width)
@@ -339,9 +386,13 @@ def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, wan
         cmat = np.empty((m, m))
         inverse = np.empty((m, m))
         coef = np.empty(5)
+        offset, limit = (blocks[ch], blocks[ch + 1]) if padded else (0, 0)
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            count = gather_neighbours(i, positions, re, reach, cells, buffers)
-            base = op_indptr[i]
+            count = gather_neighbours(i, positions, re, reach, cells, buffers, True, padded)
+            base, offset = _row_base(i, count, blocks, op_indptr, lengths, offset, limit, width)
+            if base < 0:
+                used[ch] = -1
+                break
             op_indices[base] = i
             row = np.uint64(base + 1)
             for k in range(np.uint64(count)):
@@ -364,3 +415,7 @@ def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, wan
                     _sd_coefficients(inverse, d, q, -1, coef)
                     _emit_sd_row(gradient[q], base, count, coef, tests, inv_re)
             status[i] = STATUS_OK
+        if padded and used[ch] >= 0:
+            _pad_block(op_indices, laplacian, gradient, want_laplacian, want_gradient, offset, limit,
+                       min(n, (ch + 1) * CHUNK) - 1)
+            used[ch] = offset - blocks[ch]
