@@ -15,9 +15,9 @@ from partflow.mppm.impl.diffusion import PARALLEL_ROWS, implicit_diffusion
 from partflow.mppm.impl.kernels import bin_particles, later_of_close_pairs
 from partflow.mppm.interpolation import cell_grid, interpolate_to_points
 from partflow.mppm.time_stepping import explicit_diffusion_limit
-from partflow.operators import Box, build_operators, neighbour_lists, spatial_order
+from partflow.operators import DEFAULT_MAX_CONDITION, Box, build_operators, neighbour_lists, spatial_order
 from partflow.operators.impl.neighbour_kernels import wrap_periodic
-from partflow.operators.impl.operator_kernels import _invert_1d, _invert_2d
+from partflow.operators.impl.operator_kernels import _invert_2d
 
 
 def _as_sets(indptr, indices):
@@ -101,40 +101,64 @@ def test_assembly_matches_the_dense_reference(method, dimension, periodic):
         np.testing.assert_allclose(ops.condition_number, kappa, rtol=1e-9)
 
 
-def test_block_inverse_of_the_sd_matrix_matches_lapack():
-    """The Schur-complement inverse (no pivot search) against numpy's LU inverse and 1-norm condition
-    number, on moment matrices of flattening neighbourhoods (kappa grows like scale^-4), within the
-    forward error eps kappa; past NUMERICALLY_SINGULAR the condition is reported as inf."""
+def _sd_moment_matrix_of(x, y):
+    """The SD matrix of neighbours at (x, y) (in units of re, inside the unit disc)."""
+    rho = np.hypot(x, y)
+    g2 = (1.0 / rho - 1.0) / rho ** 2
+    g4 = g2 / rho ** 2
+    tests = np.array([x * g2, y * g2, x * x * g4, x * y * g4, y * y * g4])
+    return tests @ np.array([x, y, x * x / 2, x * y, y * y / 2]).T
+
+
+@pytest.mark.parametrize("angle", [0.0, 0.6, 0.8487947921838759])
+def test_block_inverse_of_the_sd_matrix_matches_lapack(angle):
+    """The Schur-complement inverse (kept where its residual passes, else pivoted Gauss-Jordan) against
+    numpy's LU inverse and 1-norm condition number, on moment matrices of neighbourhoods flattening
+    towards a line at ``angle`` (kappa grows like scale^-4), within the forward error eps kappa."""
     rng = np.random.default_rng(11)
     for scale in (1.0, 0.1, 1e-2, 1e-3, 1e-5):
-        offsets = rng.uniform(-1.0, 1.0, size=(30, 2))
-        x, y = offsets[:, 0], offsets[:, 1] * scale
-        g = 1.0 / np.hypot(x, y)
-        tests = np.array([x * g, y * g, x * x * g, x * y * g, y * y * g])
-        cmat = tests @ np.array([x, y, x * x / 2, x * y, y * y / 2]).T
+        u, v = rng.uniform(-0.7, 0.7, size=(2, 30))
+        v *= scale
+        cmat = _sd_moment_matrix_of(np.cos(angle) * u - np.sin(angle) * v, np.sin(angle) * u + np.cos(angle) * v)
         inverse = np.empty((5, 5))
         kappa = _invert_2d(cmat.copy(), inverse)
         expected = np.linalg.cond(cmat, 1)
-        if expected > 1e15:
-            assert kappa == np.inf
+        if not expected < 1e14:
+            assert kappa > 1e12  # numerically singular: far above any useful max_condition
             continue
         reference = np.linalg.inv(cmat)
         assert kappa == pytest.approx(expected, rel=1e-13 * expected)
         np.testing.assert_allclose(inverse, reference, rtol=0, atol=1e-13 * expected * np.abs(reference).max())
-    small = np.empty((2, 2))
-    assert _invert_1d(cmat[:2, :2].copy(), small) == pytest.approx(np.linalg.cond(cmat[:2, :2], 1), rel=1e-12)
-    np.testing.assert_allclose(small, np.linalg.inv(cmat[:2, :2]), rtol=1e-12)
 
 
-def test_block_inverse_reports_a_singular_block_as_infinite_condition():
+def test_a_nearly_collinear_neighbourhood_is_not_accepted_by_the_block_inverse():
+    """Seven neighbours within 8e-5 re of a line at 0.85 rad: the Schur complement loses its accuracy
+    (unchecked, the block inverse gives kappa 1.1e8 against numpy's 3.9e14, |CG - I| = 6e3), so the
+    residual test hands the matrix to the pivoted inverse (inf here: a pivot below 1e-14 of the norm)."""
+    angle, spread = 0.8487947921838759, 8.279495436613306e-05
+    u = np.array([0.9148528474135686, -0.8006324253504487, 0.9863952758852852, 0.13459456789099833,
+                  -0.2395003650920482, -0.17897720633283898, -0.35229680336101143])
+    v = spread * np.array([-0.6672005240668766, -0.247854049721135, 0.7102542238566631, 0.13711610376193129,
+                           -0.9738321676698274, 0.45081895952577655, 0.01808293529759664])
+    cmat = _sd_moment_matrix_of(np.cos(angle) * u - np.sin(angle) * v, np.sin(angle) * u + np.cos(angle) * v)
+    kappa = _invert_2d(cmat.copy(), np.empty((5, 5)))
+    assert kappa > 1e4 * DEFAULT_MAX_CONDITION and np.linalg.cond(cmat, 1) > 1e14
+
+
+def test_block_inverse_hands_singular_blocks_to_the_pivoted_inverse():
+    """A singular matrix (S = 0, or a determinant that underflows) gets inf; a singular gradient block A
+    in a regular matrix gets the pivoted inverse and numpy's condition number."""
     rng = np.random.default_rng(12)
     a = np.array([[2.0, 0.3], [0.3, 1.0]])
     b, e = rng.standard_normal((2, 3)), rng.standard_normal((3, 2))
     singular_schur = np.block([[a, b], [e, e @ np.linalg.solve(a, b)]])  # D = E A^-1 B: S = 0
-    singular_gradient = np.block([[np.ones((2, 2)), b], [e, np.eye(3)]])
-    for cmat in (singular_schur, singular_gradient):
+    for cmat in (singular_schur, np.diag([1.0, 1.0, 1e-103, 1e-103, 1e-103])):
         assert _invert_2d(cmat, np.empty((5, 5))) == np.inf
-    assert _invert_1d(np.ones((2, 2)), np.empty((2, 2))) == np.inf
+    singular_gradient = np.block([[np.ones((2, 2)), b], [e, np.eye(3)]])
+    inverse = np.empty((5, 5))
+    kappa = _invert_2d(singular_gradient.copy(), inverse)
+    assert kappa == pytest.approx(np.linalg.cond(singular_gradient, 1), rel=1e-12)
+    np.testing.assert_allclose(inverse, np.linalg.inv(singular_gradient), rtol=0, atol=1e-13 * kappa)
 
 
 @pytest.mark.parametrize("method", ["ps", "sd"])

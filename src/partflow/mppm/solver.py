@@ -218,7 +218,7 @@ class Stepper:
         speed = max(self.problem.velocity_scale, float(np.abs(state.velocities).max(initial=0.0)))
         dt = self.settings.dt or convective_time_step(self.problem.spacing, speed, self.settings.cfl)
         if self.settings.scheme == "explicit":
-            limit = explicit_diffusion_limit(laplacian.matrix, self.problem.viscosity, rows=state.positions.shape[0])
+            limit = explicit_diffusion_limit(laplacian, self.problem.viscosity, rows=state.positions.shape[0])
             if self.settings.dt is not None and dt > limit:
                 raise InvalidArgumentError(
                     f"dt = {dt:g} exceeds the explicit diffusion limit {limit:g} of this cloud "
@@ -234,8 +234,7 @@ class Stepper:
         a = dt * self.problem.viscosity
         values = np.concatenate([velocities, self.problem.walls.velocities])
         out = velocities.copy()
-        matrix = laplacian.matrix
-        csr = (matrix.indptr[:-1], laplacian.row_ends, matrix.indices, matrix.data)
+        csr = (laplacian.starts, laplacian.ends, laplacian.indices, laplacian.data)
         if self.settings.scheme == "explicit":
             explicit_diffusion(*csr, nf, values, a, out)
             return out

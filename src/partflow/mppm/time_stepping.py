@@ -19,6 +19,7 @@ import scipy.sparse as sp
 
 from partflow.errors import InvalidArgumentError
 from partflow.mppm.impl.diffusion import max_row_abs_sum
+from partflow.operators import PaddedLaplacian
 from partflow.validation import check_integer, check_real
 
 
@@ -29,16 +30,22 @@ def convective_time_step(spacing: float, speed: float, cfl: float) -> float:
     return c * h / max(check_real("speed", speed, low=0.0), 1e-12)
 
 
-def explicit_diffusion_limit(laplacian: sp.spmatrix, viscosity: float, rows: int | None = None) -> float:
+def explicit_diffusion_limit(laplacian: sp.spmatrix | PaddedLaplacian, viscosity: float,
+                             rows: int | None = None) -> float:
     """Gershgorin bound ``2 / (nu max_i (|L_ii| + sum_{j != i} |L_ij|))`` for explicit diffusion
     (seed slide "Projection method", step 1), over the first ``rows`` rows (default: all), e.g.
-    the fluid rows of a fluid + wall Laplacian."""
+    the fluid rows of a fluid + wall Laplacian (a scipy.sparse matrix or the solver's
+    :class:`~partflow.operators.PaddedLaplacian`)."""
     nu = check_real("viscosity", viscosity, low=0.0, low_open=True)
-    if not sp.issparse(laplacian):
+    if isinstance(laplacian, PaddedLaplacian):
+        starts, ends, data = laplacian.starts, laplacian.ends, laplacian.data
+    elif sp.issparse(laplacian):
+        matrix = laplacian.tocsr()
+        starts, ends, data = matrix.indptr[:-1], matrix.indptr[1:], matrix.data
+    else:
         raise InvalidArgumentError(f"laplacian must be a scipy.sparse matrix, got {type(laplacian).__name__}")
-    matrix = laplacian.tocsr()
-    count = matrix.shape[0] if rows is None else check_integer("rows", rows, minimum=1, maximum=matrix.shape[0])
-    return 2.0 / (nu * max_row_abs_sum(matrix.indptr, matrix.data, count))
+    count = starts.size if rows is None else check_integer("rows", rows, minimum=1, maximum=starts.size)
+    return 2.0 / (nu * max_row_abs_sum(starts, ends, data, count))
 
 
 def diffusion_number(viscosity: float, dt: float, spacing: float) -> float:

@@ -188,13 +188,44 @@ ROWS_PER_BLOCK = CHUNK
 
 
 class PaddedLaplacian(NamedTuple):
-    """:func:`padded_laplacian`'s result: the matrix (a valid CSR matrix, padding included), the end
-    of each row's own entries (``matrix.indptr[i]:row_ends[i]``, the padding after it) and the
-    entries each block needed."""
+    """:func:`padded_laplacian`'s result: row ``i`` of the operator is ``data[starts[i]:ends[i]]`` in
+    columns ``indices[starts[i]:ends[i]]`` (the diagonal first); the arrays hold block padding between
+    rows, so they are not handed to scipy (whose in-place clean-ups would merge it); :meth:`to_csr`
+    gives the exact CSR matrix. ``used[b]``: the entries block ``b`` needed."""
 
-    matrix: sp.csr_matrix
-    row_ends: np.ndarray
+    starts: np.ndarray
+    ends: np.ndarray
+    indices: np.ndarray
+    data: np.ndarray
     used: np.ndarray
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.starts.size, self.starts.size
+
+    def to_csr(self) -> sp.csr_matrix:
+        """The operator as a compact ``scipy.sparse`` CSR matrix (a copy, padding left out), equal entry
+        for entry to the exact assembly of :func:`build_operators`."""
+        lengths = self.ends - self.starts
+        indptr = np.concatenate([[0], np.cumsum(lengths)])
+        entries = np.repeat(self.starts - indptr[:-1], lengths) + np.arange(indptr[-1])
+        return sp.csr_matrix((self.data[entries], self.indices[entries], indptr), shape=self.shape)
+
+
+def _checked_capacity(block_capacity: object, blocks_count: int, n: int) -> np.ndarray:
+    """``block_capacity`` as int64: ``blocks_count`` integers in [1, ROWS_PER_BLOCK * n] (a row holds at
+    most n entries)."""
+    raw = np.asarray(block_capacity)
+    if raw.dtype == bool or raw.dtype.kind not in "iuf":
+        raise InvalidArgumentError(f"block_capacity must be an array of integers, got dtype {raw.dtype}")
+    capacity = check_finite_array("block_capacity", raw, ndim=1, shape=(blocks_count,))
+    top = ROWS_PER_BLOCK * n
+    bad = np.flatnonzero((capacity < 1) | (capacity > top) | (capacity != np.round(capacity)))
+    if bad.size:
+        raise InvalidArgumentError(f"block_capacity[{bad[0]}] = {capacity[bad[0]]:g}; each of the {blocks_count} "
+                                   f"entries must be an integer in [1, {top}] (entries of a block of "
+                                   f"{ROWS_PER_BLOCK} rows)")
+    return capacity.astype(np.int64)
 
 
 def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box, block_capacity: np.ndarray | None,
@@ -205,8 +236,8 @@ def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box,
     Rows go in blocks of :data:`ROWS_PER_BLOCK`; block ``b`` may fill ``block_capacity[b]`` entries,
     row after row, and the unused tail of each block is stored as explicit zeros in the block's last
     row (column: that row). Each row therefore holds the entries of the exact assembly in the same
-    order, then zeros: the same operator. Returns a :class:`PaddedLaplacian`; its ``used[b]``, the
-    entries block ``b`` needed, sizes the caller's next call. When ``block_capacity`` is None or a
+    order, then zeros. Returns a :class:`PaddedLaplacian`; its ``used[b]``, the entries block ``b``
+    needed, sizes the caller's next call. When ``block_capacity`` is None or a
     block does not fit, the exact two-pass assembly is used (no padding) and ``used`` is taken from
     it. Errors as :func:`build_operators`.
     """
@@ -214,11 +245,8 @@ def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box,
     n, blocks_count = pts.shape[0], (pts.shape[0] + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK
     cells = cell_list(pts, radius, box)
     if block_capacity is not None:
-        capacity = check_finite_array("block_capacity", block_capacity, ndim=1, shape=(blocks_count,))
-        if capacity.min() < 1 or not np.all(capacity == np.round(capacity)):
-            raise InvalidArgumentError(f"block_capacity must hold {blocks_count} integers >= 1 "
-                                       f"(entries per block of {ROWS_PER_BLOCK} rows)")
-        blocks = np.concatenate([[0], np.cumsum(capacity.astype(np.int64))])
+        capacity = _checked_capacity(block_capacity, blocks_count, n)
+        blocks = np.concatenate([[0], np.cumsum(capacity)])
         width = int(min(capacity.max(), 4 * capacity.max() // ROWS_PER_BLOCK + 64))
         op_indptr = np.empty(n + 1, dtype=np.int64)
         op_indptr[n] = blocks[-1]
@@ -228,8 +256,7 @@ def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box,
         if used.min() >= 0:
             _raise_degenerate(status, np.asarray(positions, dtype=float), lengths, chosen, condition, kappa_max,
                               radius)
-            return PaddedLaplacian(sp.csr_matrix((lap_data, op_indices, op_indptr), shape=(n, n)),
-                                   op_indptr[:-1] + lengths + 1, used)
+            return PaddedLaplacian(op_indptr[:-1], op_indptr[:-1] + lengths + 1, op_indices, lap_data, used)
     indptr = count_neighbours(pts, radius, cells)
     op_indptr = operator_indptr(indptr)
     op_indices, lap_data, _, status, condition, _ = _run_kernel(
@@ -238,7 +265,7 @@ def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box,
     _raise_degenerate(status, np.asarray(positions, dtype=float), np.diff(indptr), chosen, condition, kappa_max,
                       radius)
     used = np.diff(op_indptr[np.minimum(np.arange(blocks_count + 1) * ROWS_PER_BLOCK, n)])
-    return PaddedLaplacian(sp.csr_matrix((lap_data, op_indices, op_indptr), shape=(n, n)), op_indptr[1:], used)
+    return PaddedLaplacian(op_indptr[:-1], op_indptr[1:], op_indices, lap_data, used)
 
 
 def _apply(positions: np.ndarray, values: np.ndarray, re: float, method: str, box: Box | None,

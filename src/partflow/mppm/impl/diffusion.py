@@ -294,12 +294,12 @@ def implicit_diffusion(starts, ends, indices, data, nf, values, a, rtol, maxiter
 
 
 @nb.njit(cache=True)
-def max_row_abs_sum(indptr, data, rows):
-    """``max_i sum_j |L_ij|`` over the first ``rows`` rows of a CSR matrix (rows summed in order)."""
+def max_row_abs_sum(starts, ends, data, rows):
+    """``max_i sum_j |L_ij|`` over the first ``rows`` rows (rows summed in order)."""
     largest = 0.0
     for i in range(rows):
         acc = 0.0
-        for s in range(np.uint64(indptr[i]), np.uint64(indptr[i + 1])):
+        for s in range(np.uint64(starts[i]), np.uint64(ends[i])):
             acc += abs(data[s])
         largest = max(largest, acc)
     return largest

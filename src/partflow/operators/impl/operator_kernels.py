@@ -228,19 +228,66 @@ def _sd_moment_matrix(moments, d, cmat):
 
 @nb.njit(cache=True, inline="always")
 def _one_norm(a, m):
-    """Largest column sum of |a| over the leading m x m block."""
+    """Largest column sum of |a| over the leading m x m block (NaN if ``a`` holds a NaN)."""
     norm = 0.0
     for c in range(m):
         col = 0.0
         for r in range(m):
             col += abs(a[r, c])
-        norm = max(norm, col)
+        if col > norm or np.isnan(col):
+            norm = col
     return norm
 
 
-#: A computed 1-norm condition number above this is round-off (the inverse of a numerically
-#: singular matrix): it is reported as inf, as a vanishing pivot would be.
-NUMERICALLY_SINGULAR = 1e14
+@nb.njit(cache=True, inline="always")
+def _invert_with_condition(a, inverse, m):
+    """Gauss-Jordan inverse of the m x m matrix ``a`` (destroyed) with partial pivoting.
+
+    Returns the 1-norm condition number ||a||_1 ||a^-1||_1, or inf if a pivot vanishes. Inlined
+    where ``m`` is a literal, so the loops unroll; the columns of ``a`` up to the pivot are never
+    read again, so they are not updated.
+    """
+    norm_a = _one_norm(a, m)
+    for r in range(m):
+        for c in range(m):
+            inverse[r, c] = 1.0 if r == c else 0.0
+    for c in range(m):
+        p = c
+        big = abs(a[c, c])
+        for r in range(c + 1, m):
+            if abs(a[r, c]) > big:
+                big = abs(a[r, c])
+                p = r
+        if big <= 1e-300 or big < 1e-14 * norm_a:
+            return np.inf
+        if p != c:
+            for k in range(m):
+                a[c, k], a[p, k] = a[p, k], a[c, k]
+                inverse[c, k], inverse[p, k] = inverse[p, k], inverse[c, k]
+        piv = 1.0 / a[c, c]
+        for k in range(c + 1, m):
+            a[c, k] *= piv
+        for k in range(m):
+            inverse[c, k] *= piv
+        for r in range(m):
+            if r != c:
+                f = a[r, c]
+                if f != 0.0:
+                    for k in range(c + 1, m):
+                        a[r, k] -= f * a[c, k]
+                    for k in range(m):
+                        inverse[r, k] -= f * inverse[c, k]
+    return norm_a * _one_norm(inverse, m)
+
+
+#: Where :func:`_invert_2d` takes the block inverse: the gradient block A well conditioned,
+#: ``trace(A)^2 / det(A) = kappa_2(A) + 2 + 1/kappa_2(A) <= GRADIENT_BLOCK_LIMIT``, so the Schur
+#: complement is formed to about eps kappa_2(A) (nearly collinear neighbourhoods, where it is not,
+#: go to the pivoted inverse), and the resulting 1-norm condition number of C at most
+#: BLOCK_CONDITION_LIMIT. Particle clouds are far inside both: on the evolved n_h 34 step and 128^2
+#: cavity clouds kappa_1(C) has median 5 and maximum 555.
+GRADIENT_BLOCK_LIMIT = 100.0
+BLOCK_CONDITION_LIMIT = 1e6
 
 
 @nb.njit(cache=True, inline="always")
@@ -254,25 +301,6 @@ def _invert_2x2(a00, a01, a10, a11):
     return a11 * inv, -a01 * inv, -a10 * inv, a00 * inv, True
 
 
-@nb.njit(cache=True, inline="always")
-def _condition(c, g, m):
-    """``||c||_1 ||g||_1`` for ``g = c^-1`` (m x m), inf when it exceeds :data:`NUMERICALLY_SINGULAR`
-    or is not finite."""
-    kappa = _one_norm(c, m) * _one_norm(g, m)
-    return kappa if kappa <= NUMERICALLY_SINGULAR else np.inf
-
-
-@nb.njit(cache=True)
-def _invert_1d(c, g):
-    """Inverse ``g`` of the 1-D SD matrix ``c`` (2 x 2, closed form); returns the 1-norm condition
-    number ||c||_1 ||g||_1, or inf if ``c`` is (numerically) singular."""
-    g00, g01, g10, g11, ok = _invert_2x2(c[0, 0], c[0, 1], c[1, 0], c[1, 1])
-    if not ok:
-        return np.inf
-    g[0, 0], g[0, 1], g[1, 0], g[1, 1] = g00, g01, g10, g11
-    return _condition(c, g, 2)
-
-
 @nb.njit(cache=True)
 def _invert_2d(c, g):
     """Inverse ``g`` of the 2-D SD matrix ``c = [[A, B], [E, D]]`` (5 x 5; A, the 2 x 2 gradient block
@@ -282,11 +310,14 @@ def _invert_2d(c, g):
         G = [[A^-1 - W L, -W S^-1], [L, S^-1]],   W = A^-1 B,   L = -S^-1 E A^-1,
 
     with closed-form 2 x 2 and 3 x 3 (adjugate) inverses: no pivot search and no branches but the
-    singularity tests, so the whole inverse stays in registers. Returns the 1-norm condition number
-    ||c||_1 ||g||_1, or inf if A or S is singular or the result is (:data:`NUMERICALLY_SINGULAR`)."""
+    singularity tests, so the whole inverse stays in registers. Used within
+    :data:`GRADIENT_BLOCK_LIMIT` and :data:`BLOCK_CONDITION_LIMIT`; elsewhere (and where S is singular
+    or a result is not finite) ``g`` is the pivoted Gauss-Jordan inverse (``c`` is then destroyed).
+    Returns the 1-norm condition number ||c||_1 ||g||_1, inf if a pivot vanishes."""
+    trace = c[0, 0] + c[1, 1]
     p00, p01, p10, p11, ok = _invert_2x2(c[0, 0], c[0, 1], c[1, 0], c[1, 1])
-    if not ok:
-        return np.inf
+    if not (ok and trace * trace <= GRADIENT_BLOCK_LIMIT * (c[0, 0] * c[1, 1] - c[0, 1] * c[1, 0])):
+        return _invert_with_condition(c, g, 5)
     b00, b01, b02, b10, b11, b12 = c[0, 2], c[0, 3], c[0, 4], c[1, 2], c[1, 3], c[1, 4]
     e00, e01, e10, e11, e20, e21 = c[2, 0], c[2, 1], c[3, 0], c[3, 1], c[4, 0], c[4, 1]
     # W = A^-1 B (2 x 3) and V = E A^-1 (3 x 2)
@@ -311,7 +342,7 @@ def _invert_2d(c, g):
     k20, k21, k22 = s10 * s21 - s11 * s20, s01 * s20 - s00 * s21, s00 * s11 - s01 * s10
     det = s00 * k00 + s01 * k10 + s02 * k20
     if not (det != 0.0 and np.isfinite(det)):
-        return np.inf
+        return _invert_with_condition(c, g, 5)
     inv = 1.0 / det
     t00, t01, t02 = k00 * inv, k01 * inv, k02 * inv
     t10, t11, t12 = k10 * inv, k11 * inv, k12 * inv
@@ -332,7 +363,8 @@ def _invert_2d(c, g):
         -(w00 * t02 + w01 * t12 + w02 * t22)
     g[1, 2], g[1, 3], g[1, 4] = -(w10 * t00 + w11 * t10 + w12 * t20), -(w10 * t01 + w11 * t11 + w12 * t21), \
         -(w10 * t02 + w11 * t12 + w12 * t22)
-    return _condition(c, g, 5)
+    kappa = _one_norm(c, 5) * _one_norm(g, 5)
+    return kappa if kappa <= BLOCK_CONDITION_LIMIT else _invert_with_condition(c, g, 5)
 
 
 @nb.njit(cache=True)
@@ -402,7 +434,7 @@ def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, wan
                 condition[i] = np.inf
                 continue
             _sd_moment_matrix(_sd_moments(buf_x, buf_y, count, inv_re, tests), d, cmat)
-            kappa = _invert_2d(cmat, inverse) if d == 2 else _invert_1d(cmat, inverse)
+            kappa = _invert_2d(cmat, inverse) if d == 2 else _invert_with_condition(cmat, inverse, 2)
             condition[i] = kappa
             if not kappa <= max_condition:
                 status[i] = STATUS_ILL_CONDITIONED
