@@ -16,8 +16,8 @@ from partflow.mppm.impl.kernels import bin_particles, later_of_close_pairs
 from partflow.mppm.interpolation import cell_grid, interpolate_to_points
 from partflow.mppm.time_stepping import explicit_diffusion_limit
 from partflow.operators import DEFAULT_MAX_CONDITION, Box, build_operators, neighbour_lists, spatial_order
+from partflow.operators.impl.moment_inverse import sd_inverse_2d
 from partflow.operators.impl.neighbour_kernels import wrap_periodic
-from partflow.operators.impl.operator_kernels import _invert_2d
 
 
 def _as_sets(indptr, indices):
@@ -121,7 +121,7 @@ def test_block_inverse_of_the_sd_matrix_matches_lapack(angle):
         v *= scale
         cmat = _sd_moment_matrix_of(np.cos(angle) * u - np.sin(angle) * v, np.sin(angle) * u + np.cos(angle) * v)
         inverse = np.empty((5, 5))
-        kappa = _invert_2d(cmat.copy(), inverse)
+        kappa = sd_inverse_2d(cmat.copy(), inverse)
         expected = np.linalg.cond(cmat, 1)
         if not expected < 1e14:
             assert kappa > 1e12  # numerically singular: far above any useful max_condition
@@ -141,7 +141,7 @@ def test_a_nearly_collinear_neighbourhood_is_not_accepted_by_the_block_inverse()
     v = spread * np.array([-0.6672005240668766, -0.247854049721135, 0.7102542238566631, 0.13711610376193129,
                            -0.9738321676698274, 0.45081895952577655, 0.01808293529759664])
     cmat = _sd_moment_matrix_of(np.cos(angle) * u - np.sin(angle) * v, np.sin(angle) * u + np.cos(angle) * v)
-    kappa = _invert_2d(cmat.copy(), np.empty((5, 5)))
+    kappa = sd_inverse_2d(cmat.copy(), np.empty((5, 5)))
     assert kappa > 1e4 * DEFAULT_MAX_CONDITION and np.linalg.cond(cmat, 1) > 1e14
 
 
@@ -153,10 +153,10 @@ def test_block_inverse_hands_singular_blocks_to_the_pivoted_inverse():
     b, e = rng.standard_normal((2, 3)), rng.standard_normal((3, 2))
     singular_schur = np.block([[a, b], [e, e @ np.linalg.solve(a, b)]])  # D = E A^-1 B: S = 0
     for cmat in (singular_schur, np.diag([1.0, 1.0, 1e-103, 1e-103, 1e-103])):
-        assert _invert_2d(cmat, np.empty((5, 5))) == np.inf
+        assert sd_inverse_2d(cmat, np.empty((5, 5))) == np.inf
     singular_gradient = np.block([[np.ones((2, 2)), b], [e, np.eye(3)]])
     inverse = np.empty((5, 5))
-    kappa = _invert_2d(singular_gradient.copy(), inverse)
+    kappa = sd_inverse_2d(singular_gradient.copy(), inverse)
     assert kappa == pytest.approx(np.linalg.cond(singular_gradient, 1), rel=1e-12)
     np.testing.assert_allclose(inverse, np.linalg.inv(singular_gradient), rtol=0, atol=1e-13 * kappa)
 
