@@ -51,17 +51,17 @@ SCHEMES = ("explicit", "implicit")
 #: rows times the previous step's entries per row, plus BLOCK_SLACK.
 BLOCK_MARGIN = 1.08
 BLOCK_SLACK = 128
-
-
-def _block_rows(n: int) -> np.ndarray:
-    """Rows in each block of :data:`partflow.operators.ROWS_PER_BLOCK` of an ``n``-row Laplacian."""
-    return np.minimum(ROWS_PER_BLOCK, n - ROWS_PER_BLOCK * np.arange((n + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK))
 HISTORY_COLUMNS = ("time", "dt", "residual", "monitor", "particles", "diffusion_number", "max_speed")
 Constraint = Callable[[np.ndarray, float], np.ndarray]
 Outflow = Callable[[np.ndarray], None]
 Fillable = Callable[[np.ndarray], np.ndarray]
 Monitor = Callable[[PressureMesh, np.ndarray], float]
 WallUpdate = Callable[[WallParticles, np.ndarray, np.ndarray], None]
+
+
+def _block_rows(n: int) -> np.ndarray:
+    """Rows in each block of :data:`partflow.operators.ROWS_PER_BLOCK` of an ``n``-row Laplacian."""
+    return np.minimum(ROWS_PER_BLOCK, n - ROWS_PER_BLOCK * np.arange((n + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK))
 
 
 @dataclass(frozen=True)

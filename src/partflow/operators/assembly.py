@@ -140,6 +140,22 @@ def _run_kernel(method: str, pts: np.ndarray, radius: float, cells: CellList, op
     return op_indices, lap_data, grad_data, status, condition, used
 
 
+def _exact_assembly(method: str, positions: object, pts: np.ndarray, radius: float, cells: CellList,
+                    laplacian: bool, gradient: bool, kappa_max: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """The two-pass assembly (counting pass, then rows at their offsets); raises on a degenerate
+    neighbourhood. Returns neighbour counts, row pointers, indices, Laplacian and gradient data and
+    the condition numbers (SD)."""
+    indptr = count_neighbours(pts, radius, cells)
+    op_indptr = operator_indptr(indptr)
+    op_indices, lap_data, grad_data, status, condition, _ = _run_kernel(
+        method, pts, radius, cells, op_indptr, int(op_indptr[-1]), laplacian, gradient, kappa_max,
+        np.empty(0, dtype=np.int64), 0, np.empty(0, dtype=np.int64))
+    counts = np.diff(indptr)
+    _raise_degenerate(status, np.asarray(positions, dtype=float), counts, method, condition, kappa_max, radius)
+    return counts, op_indptr, op_indices, lap_data, grad_data, condition
+
+
 def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
                     laplacian: bool = True, gradient: bool = True,
                     max_condition: float = DEFAULT_MAX_CONDITION) -> ParticleOperators:
@@ -161,15 +177,8 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
     if not (laplacian or gradient):
         raise InvalidArgumentError("at least one of laplacian and gradient must be True")
     n, d = pts.shape
-    cells = cell_list(pts, radius, box)
-    indptr = count_neighbours(pts, radius, cells)
-    op_indptr = operator_indptr(indptr)
-    nnz = int(op_indptr[-1])
-    op_indices, lap_data, grad_data, status, condition, _ = _run_kernel(
-        chosen, pts, radius, cells, op_indptr, nnz, laplacian, gradient, kappa_max, np.empty(0, dtype=np.int64), 0,
-        np.empty(0, dtype=np.int64))
-    counts = np.diff(indptr)
-    _raise_degenerate(status, np.asarray(positions, dtype=float), counts, chosen, condition, kappa_max, radius)
+    counts, op_indptr, op_indices, lap_data, grad_data, condition = _exact_assembly(
+        chosen, positions, pts, radius, cell_list(pts, radius, box), laplacian, gradient, kappa_max)
 
     # scipy may sort a matrix's indices in place, so no two matrices share index arrays.
     matrices: list[sp.csr_matrix] = []
@@ -257,13 +266,8 @@ def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box,
             _raise_degenerate(status, np.asarray(positions, dtype=float), lengths, chosen, condition, kappa_max,
                               radius)
             return PaddedLaplacian(op_indptr[:-1], op_indptr[:-1] + lengths + 1, op_indices, lap_data, used)
-    indptr = count_neighbours(pts, radius, cells)
-    op_indptr = operator_indptr(indptr)
-    op_indices, lap_data, _, status, condition, _ = _run_kernel(
-        chosen, pts, radius, cells, op_indptr, int(op_indptr[-1]), True, False, kappa_max,
-        np.empty(0, dtype=np.int64), 0, np.empty(0, dtype=np.int64))
-    _raise_degenerate(status, np.asarray(positions, dtype=float), np.diff(indptr), chosen, condition, kappa_max,
-                      radius)
+    _, op_indptr, op_indices, lap_data, _, _ = _exact_assembly(chosen, positions, pts, radius, cells, True, False,
+                                                               kappa_max)
     used = np.diff(op_indptr[np.minimum(np.arange(blocks_count + 1) * ROWS_PER_BLOCK, n)])
     return PaddedLaplacian(op_indptr[:-1], op_indptr[1:], op_indices, lap_data, used)
 

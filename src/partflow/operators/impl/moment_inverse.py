@@ -74,17 +74,6 @@ GRADIENT_BLOCK_LIMIT = 100.0
 BLOCK_CONDITION_LIMIT = 1e6
 
 
-@nb.njit(cache=True, inline="always")
-def _invert_2x2(a00, a01, a10, a11):
-    """``(g00, g01, g10, g11, ok)``: the closed-form inverse of ``[[a00, a01], [a10, a11]]``; ``ok``
-    False (and zeros) when its determinant is zero or not finite."""
-    det = a00 * a11 - a01 * a10
-    if not (det != 0.0 and np.isfinite(det)):
-        return 0.0, 0.0, 0.0, 0.0, False
-    inv = 1.0 / det
-    return a11 * inv, -a01 * inv, -a10 * inv, a00 * inv, True
-
-
 @nb.njit(cache=True)
 def sd_inverse_2d(c, g):
     """Inverse ``g`` of the 2-D SD matrix ``c = [[A, B], [E, D]]`` (5 x 5; A, the 2 x 2 gradient block
@@ -98,10 +87,20 @@ def sd_inverse_2d(c, g):
     :data:`GRADIENT_BLOCK_LIMIT` and :data:`BLOCK_CONDITION_LIMIT`; elsewhere (and where S is singular
     or a result is not finite) ``g`` is the pivoted Gauss-Jordan inverse (``c`` is then destroyed).
     Returns the 1-norm condition number ||c||_1 ||g||_1, inf if a pivot vanishes."""
-    trace = c[0, 0] + c[1, 1]
-    p00, p01, p10, p11, ok = _invert_2x2(c[0, 0], c[0, 1], c[1, 0], c[1, 1])
-    if not (ok and trace * trace <= GRADIENT_BLOCK_LIMIT * (c[0, 0] * c[1, 1] - c[0, 1] * c[1, 0])):
-        return pivoted_inverse(c, g, 5)
+    kappa = _block_inverse(c, g)
+    return kappa if kappa <= BLOCK_CONDITION_LIMIT else pivoted_inverse(c, g, 5)
+
+
+@nb.njit(cache=True, inline="always")
+def _block_inverse(c, g):
+    """The Schur-complement inverse of :func:`sd_inverse_2d` into ``g`` and its 1-norm condition
+    number; NaN (``g`` unset) where A is outside :data:`GRADIENT_BLOCK_LIMIT` or S is singular."""
+    a00, a01, a10, a11 = c[0, 0], c[0, 1], c[1, 0], c[1, 1]
+    det_a = a00 * a11 - a01 * a10
+    if not (det_a > 0.0 and (a00 + a11) ** 2 <= GRADIENT_BLOCK_LIMIT * det_a):
+        return np.nan
+    inv_a = 1.0 / det_a
+    p00, p01, p10, p11 = a11 * inv_a, -a01 * inv_a, -a10 * inv_a, a00 * inv_a
     b00, b01, b02, b10, b11, b12 = c[0, 2], c[0, 3], c[0, 4], c[1, 2], c[1, 3], c[1, 4]
     e00, e01, e10, e11, e20, e21 = c[2, 0], c[2, 1], c[3, 0], c[3, 1], c[4, 0], c[4, 1]
     # W = A^-1 B (2 x 3) and V = E A^-1 (3 x 2)
@@ -126,7 +125,7 @@ def sd_inverse_2d(c, g):
     k20, k21, k22 = s10 * s21 - s11 * s20, s01 * s20 - s00 * s21, s00 * s11 - s01 * s10
     det = s00 * k00 + s01 * k10 + s02 * k20
     if not (det != 0.0 and np.isfinite(det)):
-        return pivoted_inverse(c, g, 5)
+        return np.nan
     inv = 1.0 / det
     t00, t01, t02 = k00 * inv, k01 * inv, k02 * inv
     t10, t11, t12 = k10 * inv, k11 * inv, k12 * inv
@@ -147,5 +146,4 @@ def sd_inverse_2d(c, g):
         -(w00 * t02 + w01 * t12 + w02 * t22)
     g[1, 2], g[1, 3], g[1, 4] = -(w10 * t00 + w11 * t10 + w12 * t20), -(w10 * t01 + w11 * t11 + w12 * t21), \
         -(w10 * t02 + w11 * t12 + w12 * t22)
-    kappa = _one_norm(c, 5) * _one_norm(g, 5)
-    return kappa if kappa <= BLOCK_CONDITION_LIMIT else pivoted_inverse(c, g, 5)
+    return _one_norm(c, 5) * _one_norm(g, 5)
