@@ -43,6 +43,7 @@ from verification.studies.cavity_common import (  # noqa: E402
     SAMPLING_NOTE,
     SETUP_FV,
     SETUP_MPPM,
+    CavityPlan,
     GhiaProfile,
     centreline_points,
     deviation_row,
@@ -61,6 +62,7 @@ from verification.studies.cavity_common import (  # noqa: E402
     profile_curves_fv,
     profile_curves_mppm,
     run_root,
+    steady_drift,
 )
 from verification.studies.cavity_reference import (  # noqa: E402
     ORDER_BAND,
@@ -163,18 +165,17 @@ def _mppm_samples(stepper: Stepper, state: State) -> Callable[[GhiaProfile, Ghia
                            mppm_velocity(stepper, state, centreline_points(vg.coord, False))[:, 1])
 
 
-def mppm_checks(re: int, meshes: tuple[int, ...], errors: dict[str, dict[int, dict]], resolution: float,
-                 t_end: float) -> list[Check]:
-    """SD better than PS at each mesh (``resolution``: the reference's largest GCI band), SD against the
-    reference at the finest mesh, observed orders."""
-    checks = []
-    for n in meshes:
+def mppm_checks(re: int, plan: CavityPlan, errors: dict[str, dict[int, dict]], resolution: float) -> list[Check]:
+    """SD better than PS at each mesh where both run (``resolution``: the reference's largest GCI band), SD
+    against the reference at the finest mesh, observed orders."""
+    checks, meshes = [], plan.meshes
+    for n in plan.ps_meshes:
         checks.append(sd_better_check("cavity_mppm", f"Re {re}, {n}^2: PS/SD max|f - ref|",
                                       errors["ps"][n]["max|f-ref|"], errors["sd"][n]["max|f-ref|"], resolution))
     finest = meshes[-1]
     band = SD_TARGET * SD_TARGET_MESH / finest
-    transient = "" if t_end >= 100 else (f"; the run ends at t = {t_end:g}, a few per cent before the steady state, "
-                                         "and that start-up error counts against it")
+    transient = "" if plan.full else (f"; the run ends at t = {plan.t_end(re):g}, a few per cent before the steady "
+                                      "state, and that start-up error counts against it")
     why = (f"issue 3's target {SD_TARGET:g} at {SD_TARGET_MESH}^2, judged against the reference beyond its GCI band"
            + ("" if finest == SD_TARGET_MESH else
               f", carried to {finest}^2 at first order (explicit particle advection, dt ~ h): "
@@ -185,19 +186,38 @@ def mppm_checks(re: int, meshes: tuple[int, ...], errors: dict[str, dict[int, di
     if len(meshes) >= 2:
         checks.append(_order_check("cavity_mppm", f"Re {re}: SD", list(meshes),
                                    [errors["sd"][n]["max|f-ref|"] for n in meshes], SD_ORDER_BAND, SD_ORDER_WHY))
-        checks.append(_order_check("cavity_mppm", f"Re {re}: PS", list(meshes),
-                                   [errors["ps"][n]["max|f-ref|"] for n in meshes], None,
+    if len(plan.ps_meshes) >= 2:
+        checks.append(_order_check("cavity_mppm", f"Re {re}: PS", list(plan.ps_meshes),
+                                   [errors["ps"][n]["max|f-ref|"] for n in plan.ps_meshes], None,
                                    "PS is inconsistent on irregular clouds (O(1/delta)): no order is predicted"))
     return checks
+
+
+STEADY_DRIFT = 0.01
+
+
+def _steady_check(label: str, state: State, full: bool) -> Check:
+    """The trimmed end time is only valid at a steady state: the recirculation flow rate's mean over the last 10
+    time units may differ from the 10 before by at most :data:`STEADY_DRIFT` (a check at full size; quick runs
+    end in the start-up and show it as an observation)."""
+    drift = steady_drift(state.history_array())
+    name = f"{label}: drift of mean Q, last two 10-time-unit windows"
+    why = ("the reference is the steady flow: a run compared with it must have reached its steady state; a 1 % drift "
+           "of the flow rate moves the centreline velocities by about 0.01, the size of the accuracy bands")
+    if full:
+        return Check("cavity_mppm", name, drift, 0.0, STEADY_DRIFT, why)
+    return observation("cavity_mppm", name, drift, why + "; the quick run ends in the start-up, so it is shown only")
 
 
 @register("cavity_mppm", report="cavity")
 def study_mppm(ctx: StudyContext) -> StudyResult:
     """MPPM with PS and SD against the reference, beside FV on the same mesh and Ghia; mesh refinement."""
-    reynolds, meshes, t_end = mppm_plan(ctx)
+    plan = mppm_plan(ctx)
+    meshes = plan.meshes
     root = run_root(ctx)
     rows, checks, parts, runs = [], [], [], {}
-    for re in ctx.cases(reynolds, "cavity MPPM"):
+    for re in ctx.cases(plan.reynolds, "cavity MPPM"):
+        t_end = plan.t_end(re)
         reference = reference_at(ctx, re)
         errors: dict[str, dict[int, dict]] = {"ps": {}, "sd": {}}
         histories, curves = {}, {}
@@ -210,7 +230,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                          **reference_error(ghia_samples(re, _fv_samples(fv)), reference),
                          **deviation_row(u_g, v_g, fv_u, fv_v),
                          "t reached": fv.time, "note": "steady" if fv.steady else "t = 100"})
-            for method in ("ps", "sd"):
+            for method in plan.methods(n):
                 stepper, state, note = mppm_run(root, re, method, n, t_end)
                 runs[f"{method.upper()} Re {re} {n}^2"] = state
                 row = mppm_row(stepper, state, re)
@@ -225,7 +245,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 checks.append(Check("cavity_mppm", f"{method.upper()} Re {re} {n}^2 reached t_end", state.time / t_end,
                                     1.0 - 1e-9, 1.0 + 1e-9, "long runs must stay stable (issue 3: every Re, both "
                                     "operators, to the end time)"))
-                if n == meshes[-1]:
+                checks.append(_steady_check(f"{method.upper()} Re {re} {n}^2", state, plan.full))
+                if n == max(m for m in meshes if method in plan.methods(m)):
                     curves[f"MPPM {method.upper()} {n}^2"] = profile_curves_mppm(stepper, state)
                     path = plot_fields(ctx, stepper, state, f"cavity_fields_re{re}_{method}_n{n}")
                     parts.append(f"Re = {re}, {method.upper()} on {n}^2 at t = {state.time:.4g}: "
@@ -236,7 +257,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                             "Q = int max(-u(0.5, y), 0) dy", "recirculation flow rate")
         parts.append(f"**Re = {re}** profiles: ![profiles]({ctx.figure_link(path)}) "
                      f"recirculation flow rate: ![Q(t)]({ctx.figure_link(flow)})\n")
-        checks += mppm_checks(re, meshes, errors, float(reference.band.max()), t_end)
+        checks += mppm_checks(re, plan, errors, float(reference.band.max()))
         if meshes[-1] == SD_TARGET_MESH:
             frame = pd.DataFrame([r for r in rows if r["Re"] == re and r["mesh"] == f"{meshes[-1]}^2"])
             sd = frame[frame.method == "SD"].iloc[0]
@@ -246,11 +267,12 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                                 kind=target_kind(ctx.full)))
         parts.append(marks_note(re) + "\n")
     parts.append(provenance_note(runs))
-    markdown = (f"Set-up: {SETUP_MPPM}; end time t = {t_end:g}; meshes {', '.join(f'{n}^2' for n in meshes)}. "
+    markdown = (f"Set-up: {SETUP_MPPM}; {plan.describe()}. "
                 f"{SAMPLING_NOTE}; FV from the {SETUP_FV}. 'ref' is the extrapolated steady reference of "
                 "`cavity_reference` at Ghia's kept points ('outside ref band' subtracts its GCI band point by point); "
                 f"the Ghia columns are deviations from Ghia's tables.\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4f}')}\n\n" + "\n".join(parts))
     return StudyResult(name="cavity_mppm", report="cavity", title="MPPM cavity: PS and SD against the reference",
                        markdown=markdown, checks=checks, tables={"mppm": pd.DataFrame(rows)},
-                       parameters={"reynolds": reynolds, "meshes": meshes, "t_end": t_end})
+                       parameters={"reynolds": plan.reynolds, "meshes": meshes, "PS meshes": plan.ps_meshes,
+                                   "end times": plan.end_times})

@@ -69,11 +69,11 @@ def spectrum_row(stepper: Stepper, state: State) -> dict[str, float]:
 def study_stability(ctx: StudyContext) -> StudyResult:
     """SD conditioning and the largest stable diffusion number on evolved clouds, with and without the safeguard."""
     root = run_root(ctx)
-    reynolds, meshes, t_end = mppm_plan(ctx)
+    plan = mppm_plan(ctx)
     n = 32
-    t_extra = t_end if ctx.full else 10.0
+    t_extra = plan.t_end(100) if ctx.full else 10.0
     rows, checks = [], []
-    runs = [(re, m, True, "implicit", t_end) for re in reynolds for m in ("ps", "sd")]
+    runs = [(re, m, True, "implicit", plan.t_end(re)) for re in plan.reynolds for m in ("ps", "sd")]
     runs += [(100, m, False, "implicit", t_extra) for m in ("sd", "ps")]
     runs += [(100, m, True, "explicit", t_extra) for m in ("sd", "ps")]
     for re, method, safeguard, scheme, t_run in ctx.cases(runs, "cavity stability"):
@@ -88,7 +88,8 @@ def study_stability(ctx: StudyContext) -> StudyResult:
                                 "an eigenvalue with positive real part grows under explicit and implicit Euler "
                                 "alike, at any dt: the evolved cloud must keep the Laplacian dissipative"))
     frame = pd.DataFrame(rows)
-    markdown = (f"Set-up: {SETUP_MPPM}; mesh {n}^2; clouds taken at the end of each run (t = {t_end:g}) or, for a run "
+    markdown = (f"Set-up: {SETUP_MPPM}; mesh {n}^2; clouds taken at the end of each run ({plan.describe()}; the "
+                f"runs without safeguard or with explicit diffusion to t = {t_extra:g}) or, for a run "
                 "that blew up, at its last checkpoint. 'No safeguard' keeps particles only 0.25 h_p from walls and "
                 "from each other and allows 3 per lattice cell. The spectrum is that of the fluid block L_ff of the "
                 "assembled Laplacian (dense eigenvalues); the largest stable diffusion number of explicit Euler is "
@@ -98,8 +99,8 @@ def study_stability(ctx: StudyContext) -> StudyResult:
                 f"{markdown_table(frame, '{:.4g}')}\n")
     return StudyResult(name="cavity_stability", report="cavity",
                        title="Conditioning and stable diffusion numbers on evolved clouds", markdown=markdown,
-                       checks=checks, tables={"stability": frame}, parameters={"mesh": n, "t_end": t_end,
-                                                                                 "t_extra": t_extra})
+                       checks=checks, tables={"stability": frame},
+                       parameters={"mesh": n, "end times": plan.end_times, "t_extra": t_extra})
 
 
 def flow_rate_variation(history: np.ndarray, window: float = 5.0) -> float:
@@ -152,7 +153,8 @@ def density_checks(density: pd.DataFrame, resolution: float) -> tuple[list[Check
 def study_seed_observation(ctx: StudyContext) -> StudyResult:
     """The seed's 'weird consequences' of PS: variations at low Re, worse results with denser particles."""
     root = run_root(ctx)
-    n, t_end, densities = (32, 100.0, (1, 2)) if ctx.full else (16, 10.0, (1, 2))
+    plan = mppm_plan(ctx)
+    n, t_end, densities = (32, plan.t_end(100), (1, 2)) if ctx.full else (16, 10.0, (1, 2))
     rows = []
     for ppc, method in ctx.cases([(p, m) for p in densities for m in ("ps", "sd")], "cavity particle density"):
         stepper, state, note = mppm_run(root, 100, method, n, t_end, particles_per_cell=ppc)
@@ -163,12 +165,12 @@ def study_seed_observation(ctx: StudyContext) -> StudyResult:
     density = pd.DataFrame(rows)
     checks, verdicts = density_checks(density, float(reference_at(ctx, 100).band.max()))
     ps_grows = bool(np.all(np.diff(density[density.method == "PS"]["max|f-ref|"].to_numpy()) > 0))
-    reynolds, meshes, t_main = mppm_plan(ctx)
+    reynolds, mesh = plan.reynolds, plan.compared
     variation = []
     for re in reynolds:
         for method in ("ps", "sd"):
-            _, state, _ = mppm_run(root, re, method, meshes[-1], t_main)
-            variation.append({"Re": re, "method": method.upper(), "mesh": f"{meshes[-1]}^2",
+            _, state, _ = mppm_run(root, re, method, mesh, plan.t_end(re))
+            variation.append({"Re": re, "method": method.upper(), "mesh": f"{mesh}^2", "t_end": state.time,
                               "std(Q)/mean(Q), last 5 time units": flow_rate_variation(state.history_array())})
     var = pd.DataFrame(variation)
     column = "std(Q)/mean(Q), last 5 time units"
@@ -182,8 +184,9 @@ def study_seed_observation(ctx: StudyContext) -> StudyResult:
                             1.0, np.inf, why))
     else:
         checks.append(observation("cavity_seed_observation", f"PS/SD variation of Q at Re {low}",
-                                  ps.loc[low] / sd.loc[low], why + f"; at quick size the run ends at t = {t_main:g}, "
-                                  "before the steady state, so the start-up trend dominates std(Q)"))
+                                  ps.loc[low] / sd.loc[low],
+                                  why + f"; at quick size the run ends at t = {plan.t_end(low):g}, before the "
+                                  "steady state, so the start-up trend dominates std(Q)"))
     low_re_largest = bool(ps.idxmax() == low) if len(reynolds) > 1 else None
     variation_verdict = (
         f"PS varies {ps.loc[low] / sd.loc[low]:.2g}x as much as SD at Re = {low}"
@@ -200,7 +203,7 @@ def study_seed_observation(ctx: StudyContext) -> StudyResult:
                 "observation 'inaccurate results with denser particle distribution' for PS is "
                 f"**{'reproduced' if ps_grows else 'not reproduced'}** "
                 "by these numbers.\n\n*Variations in time* of the recirculation flow rate over the last 5 time units "
-                f"of the main runs (t = {t_main:g}):\n\n{markdown_table(var, '{:.2e}')}\n\n{variation_verdict}.\n")
+                f"of the main runs ({plan.describe()}):\n\n{markdown_table(var, '{:.2e}')}\n\n{variation_verdict}.\n")
     return StudyResult(name="cavity_seed_observation", report="cavity", title="The seed's observation on PS",
                        markdown=markdown, checks=checks, tables={"density": density, "variation": var},
                        parameters={"mesh": n, "t_end": t_end, "densities": densities})
@@ -248,17 +251,19 @@ def study_cpu_time(ctx: StudyContext) -> StudyResult:
     """The seed's CPU-time table for the cavity: diffusion-operator time and total time to the end time."""
     seed, _ = read_reference("cpu_time_diffusion.csv")
     seed = seed[seed.case == "cavity"].set_index("Re")
-    reynolds, meshes, t_end = mppm_plan(ctx)
+    plan = mppm_plan(ctx)
+    mesh = plan.compared
     root = run_root(ctx)
     rows, checks = [], []
-    for re in ctx.cases(reynolds, "cavity CPU time"):
+    for re in ctx.cases(plan.reynolds, "cavity CPU time"):
         timing = {}
+        t_end = plan.t_end(re)
         for method in ("ps", "sd"):
-            stepper, state, _ = mppm_run(root, re, method, meshes[-1], t_end)
+            stepper, state, _ = mppm_run(root, re, method, mesh, t_end)
             timing[method] = state
         medians, errors = operator_timing(stepper, timing["sd"])
         ratio = timing["sd"].diffusion_seconds / timing["ps"].diffusion_seconds
-        rows.append({"Re": re, "mesh": f"{meshes[-1]}^2", "t_end": t_end,
+        rows.append({"Re": re, "mesh": f"{mesh}^2", "t_end": t_end,
                      "PS diffusion s": timing["ps"].diffusion_seconds, "SD diffusion s": timing["sd"].diffusion_seconds,
                      "SD/PS": ratio, "PS total s": timing["ps"].wall_seconds, "SD total s": timing["sd"].wall_seconds,
                      "JIT s (PS, SD)": f"{timing['ps'].compile_seconds:.3g}, {timing['sd'].compile_seconds:.3g}",
@@ -283,16 +288,18 @@ def study_cpu_time(ctx: StudyContext) -> StudyResult:
                                   f"rounds, Re {re}", medians["sd"] / medians["ps"],
                                   "the same target on the operator alone, warmed up and alternated in one run; "
                                   "still a timing on a shared machine"))
-        if ctx.full and re == 1000 and meshes[-1] == 128:
+        if ctx.full and re == 1000 and plan.meshes[-1] == 128 and t_end == 100.0:
+            _, finest, _ = mppm_run(root, re, "sd", 128, t_end)
             checks.append(observation("cavity_cpu_time", "Re 1000 SD 128^2 to t = 100, minutes",
-                                      timing["sd"].wall_seconds / 60, "issue 3 target: under 30 minutes on this "
+                                      finest.wall_seconds / 60, "issue 3 target: under 30 minutes on this "
                                       "2-core machine; a wall time on a shared machine, so an observation"))
     frame = pd.DataFrame(rows)
     machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} logical CPUs, numba threads "
                f"{numba.get_num_threads()}, load average {', '.join(f'{v:.2f}' for v in os.getloadavg())}; the "
                "machine is shared, so wall times include contention")
-    markdown = (f"Set-up: {SETUP_MPPM}; mesh {meshes[-1]}^2; end time t = {t_end:g}"
-                f"{'' if ctx.full else ' (quick size: the seed measured to t = 100)'}. 'Diffusion' is the time in the "
+    markdown = (f"Set-up: {SETUP_MPPM}; mesh {mesh}^2 (the finest with both PS and SD); "
+                f"{plan.describe()} (the seed measured to t = 100; the SD/PS ratio is a rate, so a shorter run "
+                "measures it too). 'Diffusion' is the time in the "
                 "intermediate step: assembling the PS/SD Laplacian of the moved cloud (neighbour search included) "
                 "and the semi-implicit solve, numba's JIT work (cache load, compilation) left out and shown apart. "
                 "'Assembly': the PS and SD Laplacian of the final SD cloud assembled after a warm-up, "
@@ -300,4 +307,4 @@ def study_cpu_time(ctx: StudyContext) -> StudyResult:
                 f"checkpoints add up the time of each part.\n\n{markdown_table(frame, '{:.4g}')}\n")
     return StudyResult(name="cavity_cpu_time", report="cavity", title="CPU time of the diffusion operator (cavity)",
                        markdown=markdown, checks=checks, tables={"cpu_time": frame},
-                       parameters={"mesh": meshes[-1], "t_end": t_end, "timing rounds": TIMING_ROUNDS})
+                       parameters={"mesh": mesh, "end times": plan.end_times, "timing rounds": TIMING_ROUNDS})

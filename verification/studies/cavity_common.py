@@ -221,10 +221,64 @@ def marks_note(re: int) -> str:
             f"(copy disagreement settled by majority) †: {', '.join(marked) or 'none'}; wall points left out.")
 
 
-def mppm_plan(ctx: StudyContext) -> tuple[tuple[int, ...], tuple[int, ...], float]:
-    """(Reynolds numbers, meshes, end time): quick Re 100 to t = 20, full every Re to t = 100, on the meshes of
-    ``PARTFLOW_CAVITY_MESHES`` (comma-separated; default 32 quick, 32,64,128 full: the 128^2 runs to t = 100 take
-    hours on 2 shared cores)."""
+#: Full-size end time per Re. The seed runs every Re to t = 100; the Re 100 and 400 runs are trimmed to fit
+#: ``nox -s verify -- --full`` in 2 h. On 32^2 the recirculation flow rate Q settles within 0.1 % by t = 10
+#: (Re 100), t = 20-30 (Re 400) and t = 50 (Re 1000), so the trimmed times leave 2-3 settling times; each full run
+#: must show it with :func:`steady_drift` (a check), so a run that is not steady at its end time fails.
+FULL_END_TIMES = {100: 30.0, 400: 60.0, 1000: 100.0}
+#: PS runs on the full meshes up to this size only (128^2 PS runs would take a third of the 2 h budget; the
+#: seed's claim 'SD better than PS' is judged on every mesh where both run).
+PS_FULL_LARGEST = 64
+QUICK_END = 20.0
+
+
+@dataclass(frozen=True)
+class CavityPlan:
+    """The MPPM cavity runs every cavity study reads: SD on every mesh, PS on ``ps_meshes``, Re ``reynolds``,
+    each to its own end time (``end_times`` parallel to ``reynolds``)."""
+
+    reynolds: tuple[int, ...]
+    meshes: tuple[int, ...]
+    ps_meshes: tuple[int, ...]
+    end_times: tuple[float, ...]
+    full: bool
+
+    def t_end(self, re: int) -> float:
+        return self.end_times[self.reynolds.index(re)]
+
+    def methods(self, n: int) -> tuple[str, ...]:
+        return ("ps", "sd") if n in self.ps_meshes else ("sd",)
+
+    @property
+    def compared(self) -> int:
+        """The finest mesh on which both PS and SD run."""
+        return self.ps_meshes[-1]
+
+    def describe(self) -> str:
+        ends = ", ".join(f"Re {re}: t = {t:g}" for re, t in zip(self.reynolds, self.end_times, strict=True))
+        sd, ps = (", ".join(f"{n}^2" for n in meshes) for meshes in (self.meshes, self.ps_meshes))
+        trimmed = (" (trimmed from the seed's t = 100 where the flow is steady earlier, each run checked steady at "
+                   "its end)" if self.full else " (quick size)")
+        return f"SD on {sd}, PS on {ps}; end times {ends}{trimmed}"
+
+
+def mppm_plan(ctx: StudyContext) -> CavityPlan:
+    """Quick: Re 100 on 32^2 to t = 20. Full: every Re on 32^2, 64^2, 128^2 (SD) and up to 64^2 (PS) to
+    :data:`FULL_END_TIMES`. ``PARTFLOW_CAVITY_MESHES`` (comma-separated) replaces the meshes."""
     default = "32,64,128" if ctx.full else "32"
     meshes = tuple(int(m) for m in os.environ.get("PARTFLOW_CAVITY_MESHES", default).split(","))
-    return (REYNOLDS, meshes, 100.0) if ctx.full else ((100,), meshes, 20.0)
+    if not ctx.full:
+        return CavityPlan((100,), meshes, meshes, (QUICK_END,), False)
+    ps_meshes = tuple(n for n in meshes if n <= PS_FULL_LARGEST) or meshes[:1]
+    return CavityPlan(REYNOLDS, meshes, ps_meshes, tuple(FULL_END_TIMES[re] for re in REYNOLDS), True)
+
+
+def steady_drift(history: np.ndarray, window: float = 10.0) -> float:
+    """``|mean Q(last window) - mean Q(window before)| / mean Q(last window)``: the drift of the recirculation
+    flow rate (history column 3) between the last two windows of a run; the fluctuations of the moving cloud
+    average out over a window."""
+    time, flow = history[:, 0], history[:, 3]
+    end = time[-1]
+    last = flow[time > end - window].mean()
+    before = flow[(time > end - 2.0 * window) & (time <= end - window)].mean()
+    return float(abs(last - before) / last)

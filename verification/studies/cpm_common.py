@@ -43,6 +43,37 @@ def fitted_orders(frame: pd.DataFrame, finest: int = 3) -> dict[str, float]:
     return out
 
 
+#: Theory for the L1 order of the FV baselines by the kind of exact solution: (lowest, highest, reason).
+FV_ORDER_THEORY = {
+    "smooth": {"upwind": (1.0, 1.0, "first-order upwind on smooth data"),
+               "vanleer": (2.0, 2.0, "second-order MUSCL on smooth data")},
+    "jumps": {"upwind": (0.5, 1.0, "a monotone first-order scheme on a solution with jumps: L1 order 1/2 at "
+                                   "linear jumps (Kuznetsov's rate; the smeared zone grows like sqrt(t h)) up to 1 "
+                                   "at shocks, which it keeps a fixed number of cells wide"),
+              "vanleer": (0.5, 2.0, "a TVD MUSCL scheme on a solution with jumps: at least the monotone rate 1/2 "
+                                    "at jumps, 1 at shocks, and at most its formal order 2 where the smooth part's "
+                                    "error still dominates")},
+}
+#: Relative allowance of a least-squares order over the three finest levels in the pre-asymptotic range, the
+#: same as every order band of the CPM studies (order 2 in [1.6, 2.4]).
+ORDER_ALLOWANCE = 0.2
+
+
+def fv_order_checks(study: str, case: str, orders: dict[str, float], solution: str,
+                    skip: tuple[str, ...] = ()) -> list[Check]:
+    """A check of each FV baseline's observed L1 order (``orders``) against :data:`FV_ORDER_THEORY`
+    [``solution``] widened by :data:`ORDER_ALLOWANCE`; ``skip``: methods the study judges with a band of its own."""
+    checks = []
+    for method, (low, high, why) in FV_ORDER_THEORY[solution].items():
+        if method in skip or method not in orders:
+            continue
+        label = "UD" if method == "upwind" else "Van Leer"
+        checks.append(Check(study, f"{case}: {label} observed order", orders[method], (1.0 - ORDER_ALLOWANCE) * low,
+                            (1.0 + ORDER_ALLOWANCE) * high, f"{why} (theory [{low:g}, {high:g}], "
+                            f"{ORDER_ALLOWANCE:.0%} allowance for a three-level fit)"))
+    return checks
+
+
 def fewer_particles_checks(study: str, frame: pd.DataFrame, case: str) -> tuple[list[Check], str]:
     """Target: CPM reaches Van Leer's finest L1 with >= 10x fewer particles, in less CPU time."""
     vl = frame[frame.method == "vanleer"].sort_values("N (initial)").iloc[-1]
@@ -140,15 +171,17 @@ def independent_rh_check(study: str, results: list, label: str) -> list[Check]:
 
 
 def case_section(ctx: StudyContext, stem: str, title: str, runner, sizes: dict[str, list[int]], *,
-                 labels: tuple[str, ...] = ("u",), fit_cpm: bool = True, record_size: int | None = None,
+                 labels: tuple[str, ...] = ("u",), fit_cpm: bool = True, fit_fv: bool = True,
+                 record_size: int | None = None,
                  record_options: dict | None = None, record: int = 40,
                  collect: list | None = None) -> tuple[pd.DataFrame, dict[str, float], str]:
-    """Sweep one case; table, observed orders, L1 plot, profiles and an x-t trajectory plot (``record``
+    """Sweep one case; table, observed orders (``fit_cpm``/``fit_fv``: shown for CPM/the FV baselines; a study
+    shows only orders it judges), L1 plot, profiles and an x-t trajectory plot (``record``
     frames of the CPM run with ``record_size`` particles, seed "Particle Trajectory"); every run's
     result is appended to ``collect`` if given."""
     frame, finest = run_sweep(ctx, runner, sizes, stem, collect)
     orders = fitted_orders(frame)
-    shown = {k: v for k, v in orders.items() if fit_cpm or k != "cpm"}
+    shown = {k: v for k, v in orders.items() if (fit_cpm if k == "cpm" else fit_fv)}
     groups = {m: (g["size (final)"].to_numpy(), g["L1"].to_numpy()) for m, g in frame.groupby("method")}
     conv = plot_convergence(groups, ctx.figure_dir / f"cpm_{stem}_l1.png", title=title)
     prof = plot_profiles(list(finest.values()), ctx.figure_dir / f"cpm_{stem}_profile.png", title=title,

@@ -17,6 +17,7 @@ from verification.studies.cpm_common import (  # noqa: E402
     FV_NOTE,
     case_section,
     fewer_particles_checks,
+    fv_order_checks,
     independent_rh_check,
     shock_check,
     shock_residual_checks,
@@ -55,7 +56,7 @@ def interaction_study(ctx: StudyContext) -> StudyResult:
     every_run: list = []
     for case_name, case in INTERACTION_CASES.items():
         runs: list = []
-        frame, _, text = case_section(ctx, f"interaction_{case_name}", f"{case_name}, t = {case.t_end:g}",
+        frame, orders, text = case_section(ctx, f"interaction_{case_name}", f"{case_name}, t = {case.t_end:g}",
                                       lambda m, n, c=case_name, **kw: run_interaction(c, m, n, **kw), sizes,
                                       labels=("h", "v"), fit_cpm=False, record_size=11, record=60, collect=runs)
         tables[case_name] = frame
@@ -77,6 +78,7 @@ def interaction_study(ctx: StudyContext) -> StudyResult:
             checks.append(Check(name, f"{case_name}: CPM shock states and speeds vs exact (max over N)", worst,
                                 0.0, 1e-12, EXACT_WHY))
             checks.append(shock_check(name, frame, case_name, 1.0))
+        checks += fv_order_checks(name, case_name, orders, "jumps")
         c, text = fewer_particles_checks(name, frame, case_name)
         checks += c
         md.append(text)

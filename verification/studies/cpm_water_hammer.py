@@ -15,7 +15,13 @@ import pandas as pd  # noqa: E402
 from partflow.cpm.plotting import plot_head_history, plot_trajectory  # noqa: E402
 from partflow.cpm.water_hammer_cases import run_forced, run_startup, run_valve, valve_table  # noqa: E402
 from verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register  # noqa: E402
-from verification.studies.cpm_common import FV_NOTE, case_section, independent_rh_check, shock_residual_checks  # noqa: E402
+from verification.studies.cpm_common import (  # noqa: E402
+    FV_NOTE,
+    case_section,
+    fv_order_checks,
+    independent_rh_check,
+    shock_residual_checks,
+)
 
 
 @register("cpm_valve", report="cpm")
@@ -147,16 +153,14 @@ def reservoir_study(ctx: StudyContext) -> StudyResult:
     tables = {}
     for case, runner in (("startup", run_startup), ("forced", run_forced)):
         frame, orders, text = case_section(ctx, case, f"{case}, t = 30", lambda m, n, r=runner, **kw: r(m, n, **kw),
-                                           sizes, labels=("h", "v"), record_size=11, record_options={"t_end": 4.0})
+                                           sizes, labels=("h", "v"), fit_fv=case == "forced", record_size=11,
+                                           record_options={"t_end": 4.0})
         tables[case] = frame
         md.append(f"### {case}\n\n{text}")
         checks.append(Check(name, f"{case}: CPM observed order", orders["cpm"], 1.6, 2.4,
                             "second order: linear interpolation, Heun paths and the trapezoidal source"))
         if case == "forced":
-            checks.append(Check(name, "forced: Van Leer observed order", orders["vanleer"], 1.6, 2.4,
-                                "second-order MUSCL with second-order wall states on smooth data"))
-            checks.append(Check(name, "forced: UD observed order", orders["upwind"], 0.8, 1.2,
-                                "first-order upwind on smooth data"))
+            checks += fv_order_checks(name, "forced", orders, "smooth")
         else:
             md.append("The FV schemes reproduce the linear steady state exactly (their error is the decayed "
                       "transient), so no FV order is fitted; CPM re-interpolates the profile at the walls "

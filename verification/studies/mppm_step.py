@@ -39,8 +39,8 @@ GRADIENT_BAND = 1e-10
 @register("mppm_step", report="cavity")
 def study_mppm_step(ctx: StudyContext) -> StudyResult:
     """Pieces of the MPPM step on the evolved SD cavity cloud: exact pressure gradient, particle paths."""
-    _, meshes, t_end = mppm_plan(ctx)
-    n = meshes[0]
+    plan = mppm_plan(ctx)
+    n, t_end = plan.meshes[0], plan.t_end(100)
     stepper, state, _ = mppm_run(run_root(ctx), 100, "sd", n, t_end)
     mesh, spacing = stepper.problem.mesh, stepper.problem.spacing
     x, y = np.meshgrid(mesh.x_centres(), mesh.y_centres(), indexing="ij")

@@ -58,7 +58,10 @@ from verification.studies.step_common import (
 )
 from verification.studies.step_measures import mppm_measures
 
-FULL = (389, {17: (1, 2, 3, 4, 5, 6, 7, 8), 34: (1, 2, 3)})
+#: Full size: 8 members on n_h = 17 only. Three more on n_h = 34 would take 25 min each to t = 100-300 and do not
+#: fit ``nox -s verify -- --full`` in 2 h; the mesh change n_h 17 -> 34 is judged in ``step_mppm`` on the lattice
+#: runs and on the time mean of x1, a statistic the cloud's noise does not blur.
+FULL = (389, {17: (1, 2, 3, 4, 5, 6, 7, 8)})
 QUICK = (100, {9: (1, 2, 3)})
 QUICK_END = 30.0
 CONFIDENCE = 0.95
@@ -171,8 +174,10 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
                                 "than the target cannot tell a mesh change of 3 % from none"))
     plot = plot_history(ctx.figure_dir / f"step_ensemble_x1_history_re{re}.png", histories, MONITOR,
                         "x1/S (faces)", f"MPPM SD ensemble, Re = {re}")
-    size = ("Re 389, n_h = 17 and 34, to the end time of step_mppm" if ctx.full
-            else f"Re 100, n_h = 9, to t = {QUICK_END:g}")
+    meshes_text = " and ".join(str(n) for n in plan)
+    size = (f"Re {re}, n_h = {meshes_text}, to the end time of step_mppm (trimmed to one mesh to fit the full run in "
+            "2 h: the mesh change is judged in step_mppm on the lattice runs and on the time mean of x1)"
+            if ctx.full else f"Re {re}, n_h = {meshes_text}, to t = {QUICK_END:g}")
     markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM SD: {SETUP_MPPM}, except the initial lattice: each "
                 f"member moves every fluid particle within its lattice cell by jitter = {ENSEMBLE_JITTER:g} "
                 "spacings times (xi - 1/2), xi uniform from numpy.random.default_rng(seed); the flow starts from "
