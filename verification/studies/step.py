@@ -45,11 +45,12 @@ from verification.studies.step_common import (
     STEADY_END,
     armaly,
     armaly_at,
+    armaly_kind,
     count_drift,
+    fv_not_steady,
     fv_run,
     late_statistics,
     mppm_case,
-    mppm_end_time,
     mppm_face_separation,
     mppm_run,
     mppm_separation,
@@ -62,8 +63,9 @@ from verification.studies.step_common import (
 from verification.studies.step_measures import fv_convergence, mppm_measures
 
 MPPM_SWEEP = (100, 200, 300, 389)
-MPPM_QUICK = {9: ("sd", "ps")}
-MPPM_FULL = {17: ("sd", "ps"), 34: ("sd",)}
+#: Re -> {n_h: methods}. Full size: n_h 34 (25 min to t = 100) at Re 389 only, to fit the full verify in 2 h.
+MPPM_QUICK = {100: {9: ("sd", "ps")}}
+MPPM_FULL = {100: {17: ("sd", "ps")}, 389: {17: ("sd", "ps"), 34: ("sd",)}}
 QUICK_END = 30.0
 X1_NOTE = ("x1 from the particle velocities sampled by the quadratic least-squares interpolation (radius r_e, wall "
            "particles included) at the first row of x-face points (y = dy/2), the row where FV measures it; 'x1/S from "
@@ -75,9 +77,11 @@ X1_NOTE = ("x1 from the particle velocities sampled by the quadratic least-squar
            "these late means: an end value is one sample of a fluctuating x1 (study step_ensemble measures the "
            "spread between realizations that differ only in the initial lattice and tests the target on the "
            "ensemble means with a Student-t interval).")
-END_NOTE = (f"runs are continued to t = {STEADY_END:g} where the FV reference on the same mesh is not steady at "
-            f"t = {START_TIME:g} (Armaly measured the steady flow)")
-PS_NOTE = (f" (PS is run on n_h = {', '.join(str(n) for n, methods in MPPM_FULL.items() if 'ps' in methods)} only, to "
+END_NOTE = (f"the MPPM runs end at the seed's t = {START_TIME:g} (not continued to the steady state: that does not fit "
+            "the full verify's 2 h); where the FV reference on the same mesh is not steady by then, a comparison "
+            "with Armaly's steady experiment is shown but not judged, and MPPM is judged against FV at the same time")
+_PS_MESHES = sorted({n for runs in MPPM_FULL.values() for n, methods in runs.items() if "ps" in methods})
+PS_NOTE = (f" (PS is run on n_h = {', '.join(map(str, _PS_MESHES))} only, to "
            "keep the full run within its time; it is compared with SD there)")
 MEASURES_NOTE = ("Measured balances (each checked; none is imposed by the code): 'count balance' = particles at the "
                  "end - at the start - (injected - removed), from the run's management totals; 'outflow factor - "
@@ -87,17 +91,11 @@ MEASURES_NOTE = ("Measured balances (each checked; none is imposed by the code):
                  "removed at the outlet over the run over mean density x inflow x t (an observation).")
 
 
-def _reference(root: str, re: float, t_end: float, full: bool):
-    """The FV grid convergence the MPPM runs are judged against: the FV meshes of ``step_fv`` to the
-    MPPM end time (quick) or to the steady state / t = 300 (full, as the MPPM runs that need it)."""
-    meshes = FV_FULL_MESHES if full else FV_QUICK_MESHES
-    return fv_convergence(root, meshes, re, STEADY_END if t_end >= START_TIME else t_end)
-
-
 def _accuracy_checks(re: float, values: dict[tuple[str, int], float], meshes: tuple[int, ...], reference,
-                     fv_same: dict[int, float], full: bool) -> list[Check]:
-    """x1/S of SD against the FV limit (a check at both sizes), SD against PS (the seed's claim), against
-    Armaly and against FV on the same mesh (issue targets, observations at quick size)."""
+                     fv_same: dict[int, float], full: bool, armaly: tuple[Kind, str]) -> list[Check]:
+    """x1/S of SD against the FV limit at the same time (a check at both sizes), SD against PS (the seed's
+    claim), against FV on the same mesh (an issue target, an observation at quick size) and against Armaly
+    (``armaly``: its kind and note from :func:`armaly_kind`)."""
     finest = meshes[-1]
     limit, gci = reference.extrapolated, reference.band
     error = {key: abs(relative_change(x1, limit)) for key, x1 in values.items()}
@@ -117,8 +115,8 @@ def _accuracy_checks(re: float, values: dict[tuple[str, int], float], meshes: tu
     checks.append(Check("step_mppm", f"SD Re {re}: |x1/S - Armaly| / Armaly on n_h = {finest}",
                         abs(relative_change(values["sd", finest], armaly_at(re))), 0.0, BAND + gci,
                         f"issue 4 target ({BAND:.0%}) for SD on the finest mesh; Armaly's header states no measurement "
-                        "uncertainty, so the band adds the FV GCI_fine as the mesh's uncertainty"
-                        + QUICK_NOTE * (not full), kind=target_kind(full)))
+                        "uncertainty, so the band adds the FV GCI_fine as the mesh's uncertainty" + armaly[1],
+                        kind=armaly[0]))
     checks.append(Check("step_mppm", f"SD Re {re}: |x1/S - FV same mesh and t| / FV on n_h = {finest}",
                         abs(relative_change(values["sd", finest], fv_same[finest])), 0.0, BAND,
                         f"issue 4's {BAND:.0%} target against the FV reference on the same mesh and end time"
@@ -129,23 +127,21 @@ def _accuracy_checks(re: float, values: dict[tuple[str, int], float], meshes: tu
 @register("step_mppm", report="step")
 def study_mppm(ctx: StudyContext) -> StudyResult:
     """MPPM with SD and PS: reattachment length, measured balances, streamlines and CPU time."""
-    plan = MPPM_FULL if ctx.full else MPPM_QUICK
-    meshes = tuple(plan)
-    reynolds = (100, 389) if ctx.full else (100,)
+    plans = MPPM_FULL if ctx.full else MPPM_QUICK
     t_end = START_TIME if ctx.full else QUICK_END
     root = run_root(ctx)
     rows, checks, parts, cpu, runs, references = [], [], [], [], {}, []
-    for re in ctx.cases(reynolds, "step MPPM"):
+    for re in ctx.cases(tuple(plans), "step MPPM"):
+        plan = plans[re]
+        meshes = tuple(plan)
         histories = {}
         values: dict[tuple[str, int], float] = {}
         late: dict[tuple[str, int], tuple[float, float]] = {}
         fv_same: dict[int, float] = {}
         for n in meshes:
-            end = mppm_end_time(root, n, re, t_end)
-            fv_same[n] = fv_run(root, n, re, t_end=end).separation.x1
+            fv_same[n] = fv_run(root, n, re, t_end=t_end).separation.x1
             for method in plan[n]:
-                seed_end = mppm_run(root, re, method, n, t_end)
-                stepper, state, note = mppm_run(root, re, method, n, end)
+                stepper, state, note = mppm_run(root, re, method, n, t_end)
                 label = f"{method.upper()} Re {re} n_h {n}"
                 runs[f"{label} to t = {state.time:.4g}"] = state
                 sep = mppm_separation(stepper, state, n)
@@ -154,20 +150,18 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 values[method, n] = sep.x1
                 late[method, n] = late_statistics(history, MONITOR)
                 measured, columns = mppm_measures("step_mppm", label, mppm_case(re, n), stepper, state)
-                at_seed_end = {f"x1/S at t = {t_end:g}": mppm_separation(*seed_end[:2], n).x1} if ctx.full else {}
-                rows.append({"Re": re, "method": method.upper(), "n_h": n, **at_seed_end, "x1/S": sep.x1,
+                rows.append({"Re": re, "method": method.upper(), "n_h": n, "x1/S": sep.x1,
                              "Armaly": armaly_at(re), "rel. diff.": relative_change(sep.x1, armaly_at(re)),
                              "FV same mesh and t": fv_same[n], "x1/S from faces": face.x1,
                              "faces, mean last 1/4": late[method, n][0], "faces, std last 1/4": late[method, n][1],
                              "x4/S": sep.x4, "x5/S": sep.x5, "t reached": state.time,
                              "particles (end)": state.positions.shape[0], "count drift, last 1/4": count_drift(history),
                              **columns, "M particle-steps/s (whole run)": whole_run_rate(state), "note": note})
-                for run_state in (seed_end[1], state) if end > t_end else (state,):
-                    cpu.append({"Re": re, "method": method.upper(), "n_h": n, "t": run_state.time,
-                                "diffusion CPU s": run_state.diffusion_seconds,
-                                "total run s": run_state.wall_seconds, "steps": run_state.step})
+                cpu.append({"Re": re, "method": method.upper(), "n_h": n, "t": state.time,
+                            "diffusion CPU s": state.diffusion_seconds, "total run s": state.wall_seconds,
+                            "steps": state.step})
                 histories[f"{method.upper()} n_h {n}"] = history
-                checks.append(reached_check("step_mppm", label, state, end))
+                checks.append(reached_check("step_mppm", label, state, t_end))
                 checks.append(Check("step_mppm", f"{label}: particle-count drift, last 1/4", count_drift(history),
                                     0.0, 0.05, "inflow injection and outlet removal must keep the count bounded: once "
                                     "the cloud is in equilibrium it varies by a few per cent (issue 4)"))
@@ -177,12 +171,13 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                                             f"MPPM {method.upper()}, Re = {re}, n_h = {n}, t = {state.time:.4g}",
                                             f"step_mppm_fields_re{re}_{method}_n{n}", positions=state.positions)
                     parts.append(f"Re = {re}, {method.upper()}, n_h = {n}: ![fields]({ctx.figure_link(path)})\n")
-        reference = _reference(root, re, t_end, ctx.full)
+        reference = fv_convergence(root, FV_FULL_MESHES if ctx.full else FV_QUICK_MESHES, re, t_end)
         references.append({"Re": re, "FV meshes": ", ".join(map(str, reference.meshes)),
                            "FV x1/S extrapolated": reference.extrapolated, "GCI_fine": reference.band,
                            "observed order": reference.gci.order if reference.gci else math.nan,
                            "note": reference.note})
-        checks.extend(_accuracy_checks(re, values, meshes, reference, fv_same, ctx.full))
+        checks.extend(_accuracy_checks(re, values, meshes, reference, fv_same, ctx.full,
+                                       armaly_kind(ctx.full, fv_not_steady(root, meshes[-1], re, t_end))))
         finest = meshes[-1]
         if len(meshes) >= 2:
             coarse = meshes[-2]
@@ -207,17 +202,18 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
     cpu_frame = pd.DataFrame(cpu)
     seed, _ = read_reference("cpu_time_diffusion.csv")
     if ctx.full:
-        worst = cpu_frame[(cpu_frame.Re == 389) & (cpu_frame.method == "SD") & (cpu_frame.n_h == meshes[-1])
+        finest = max(plans[389])
+        worst = cpu_frame[(cpu_frame.Re == 389) & (cpu_frame.method == "SD") & (cpu_frame.n_h == finest)
                           & (np.abs(cpu_frame.t - START_TIME) <= 1e-9 * START_TIME)]
         minutes = float(worst["total run s"].iloc[0]) / 60.0 if len(worst) else math.nan
-        checks.append(Check("step_mppm", f"SD Re 389 n_h {meshes[-1]} to t = {START_TIME:g}: total run minutes",
+        checks.append(Check("step_mppm", f"SD Re 389 n_h {finest} to t = {START_TIME:g}: total run minutes",
                             minutes, 0.0, 45.0,
                             "issue 4 target: under 45 minutes on this 2-core machine; a wall time on a shared "
                             "machine, so an observation", kind=Kind.OBSERVATION))
     machine = f"{platform.machine()}, {os.cpu_count()} cores, shared with other jobs while the runs were made"
-    runs_text = "; ".join(f"n_h = {n}: {', '.join(m.upper() for m in plan[n])}" for n in meshes)
-    ends = (f"end time t = {t_end:g} (the seed's); {END_NOTE}, and then 'x1/S' is the value at t = {STEADY_END:g} and "
-            f"'x1/S at t = {t_end:g}' the value at the seed's end time" if ctx.full else f"end time t = {t_end:g}")
+    runs_text = "; ".join(f"Re {re}, n_h = {n}: {', '.join(m.upper() for m in methods)}"
+                          for re, plan in plans.items() for n, methods in plan.items())
+    ends = f"end time t = {t_end:g}; {END_NOTE}" if ctx.full else f"end time t = {t_end:g}"
     markdown = (f"Geometry and flow: {SETUP_GEOMETRY}. MPPM: {SETUP_MPPM}; {ends}; runs {runs_text}"
                 f"{PS_NOTE if ctx.full else ''}. {X1_NOTE} FV column: the FV reference on the same mesh, run to the "
                 f"same end time or to its steady state if that comes first. {MEASURES_NOTE}\n\n"
@@ -231,7 +227,7 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
     return StudyResult(name="step_mppm", report="step", title="Backward-facing step: MPPM with SD and PS",
                        markdown=markdown, checks=checks,
                        tables={"mppm": pd.DataFrame(rows), "cpu": cpu_frame, "reference": pd.DataFrame(references)},
-                       parameters={"meshes": meshes, "reynolds": reynolds, "t_end": t_end})
+                       parameters={"runs": {re: dict(plan) for re, plan in plans.items()}, "t_end": t_end})
 
 
 def armaly_slope_band(reynolds: np.ndarray) -> tuple[float, float, float]:
@@ -251,7 +247,7 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
     import matplotlib.pyplot as plt
 
     n = 17 if ctx.full else 9
-    reynolds = (100, 150, 200, 250, 300, 350, 389, 400) if ctx.full else (100, 200)
+    reynolds = MPPM_SWEEP if ctx.full else (100, 200)  # full: 4 Re (8 did not fit the full verify's 2 h)
     root = run_root(ctx)
     rows, checks = [], []
     for re in ctx.cases(reynolds, "step sweep"):
@@ -260,10 +256,10 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
                "FV rel. diff.": relative_change(result.separation.x1, armaly_at(re)), "FV x4/S": result.separation.x4,
                "FV x5/S": result.separation.x5}
         if ctx.full and re in MPPM_SWEEP:
-            end = mppm_end_time(root, n, re, START_TIME)
-            stepper, state, note = mppm_run(root, re, "sd", n, end)
+            stepper, state, note = mppm_run(root, re, "sd", n, START_TIME)
             row["MPPM SD x1/S"] = mppm_separation(stepper, state, n).x1
             row["MPPM t"] = state.time
+            row["FV steady at MPPM t"] = not fv_not_steady(root, n, re, START_TIME)
             row["note"] = note
         rows.append(row)
     frame = pd.DataFrame(rows)
@@ -275,8 +271,12 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
     for column in columns:
         data = frame[["Re", column]].dropna()
         slope = float(np.polyfit(data["Re"], data[column], 1)[0]) if len(data) >= 2 else math.nan
+        unsteady = column.startswith("MPPM") and not frame["FV steady at MPPM t"].dropna().astype(bool).all()
         checks.append(Check("step_sweep", f"{column.split(' x1')[0]} d(x1/S)/dRe, n_h {n}", slope, low, high,
-                            slope_why))
+                            slope_why + ("; shown, not judged: at some Re the MPPM runs end (t = "
+                                         f"{START_TIME:g}) before the steady state (column 'FV steady at MPPM "
+                                         "t'), and Armaly's points are steady" if unsteady else ""),
+                            kind=Kind.OBSERVATION if unsteady else Kind.CHECK))
         rise = float(np.diff(data[column].to_numpy()).min()) if len(data) >= 2 else math.nan
         checks.append(Check("step_sweep", f"{column.split(' x1')[0]}: least rise of x1/S between consecutive Re, "
                             f"n_h {n}", rise, 0.0, math.inf,

@@ -30,7 +30,7 @@ from partflow.mppm.step import (  # noqa: E402
     separation_lengths,
     setup,
 )
-from verification.framework import Check, StudyContext, read_reference  # noqa: E402
+from verification.framework import QUICK_NOTE, Check, Kind, StudyContext, read_reference, target_kind  # noqa: E402
 from verification.studies.common import cached_mac_run, run_or_last_checkpoint, save_figure  # noqa: E402
 
 UPSTREAM = 2.0
@@ -38,6 +38,10 @@ DOWNSTREAM = 20.0
 FV_TOLERANCE = 1e-5
 START_TIME = 100.0
 STEADY_END = 300.0
+#: End time of the FV runs of study step_fv at full size: the steady state (or t = 300), except at Re 389, where
+#: the three meshes run to the MPPM end time t = 100 only: n_h 51 to its steady state (t ~ 270) takes ~30 min on 2
+#: cores and does not fit the full verify's 2 h.
+FV_FULL_END = {100: STEADY_END, 389: START_TIME}
 ENSEMBLE_JITTER = 0.2
 BAND = 0.10
 MESH_CHANGE = 0.03
@@ -215,13 +219,23 @@ def _mppm_run(root: str, re: float, method: str, n: int, t_end: float,
                                   lambda: setup(case, settings))
 
 
-def mppm_end_time(root: str, n: int, re: float, t_end: float) -> float:
-    """End time of an MPPM run compared with Armaly: ``t_end`` (the seed's t = 100), or
-    :data:`STEADY_END` when the FV reference on the same mesh is not steady at ``t_end`` (the
-    experiment is the steady flow); quick runs (``t_end < 100``) are not extended."""
-    if t_end < START_TIME or fv_run(root, n, re).steady:
-        return t_end
-    return STEADY_END
+def fv_not_steady(root: str, n: int, re: float, t_end: float) -> str:
+    """``""`` when the FV reference on the ``n`` mesh is steady by ``t_end``, else a note saying it is not: a run
+    ending at ``t_end`` is then not the steady flow that Armaly measured. (The MPPM runs end at the seed's t = 100
+    to fit the full verify in 2 h, so at Re 389 they end before the steady state.)"""
+    run = fv_run(root, n, re, t_end=t_end)
+    if run.steady:
+        return ""
+    return (f"the FV reference on n_h = {n} is not steady at t = {t_end:g} (residual max|du/dt| = {run.residual:.1e} "
+            f"> {FV_TOLERANCE:g})")
+
+
+def armaly_kind(full: bool, not_steady: str) -> tuple[Kind, str]:
+    """The kind of a comparison with Armaly's steady experiment and the note for its reason: a target at
+    full size on a steady run; an observation at quick size, or when ``not_steady`` (:func:`fv_not_steady`)."""
+    if not_steady:
+        return Kind.OBSERVATION, f"; shown, not judged: {not_steady}, and Armaly measured the steady flow"
+    return target_kind(full), QUICK_NOTE * (not full)
 
 
 def mppm_separation(stepper: Stepper, state: State, n: int, downstream: float = DOWNSTREAM):

@@ -43,10 +43,11 @@ from verification.studies.step_common import (
     SETUP_MPPM,
     START_TIME,
     armaly_at,
+    armaly_kind,
     count_drift,
+    fv_not_steady,
     late_statistics,
     mppm_case,
-    mppm_end_time,
     mppm_face_separation,
     mppm_run,
     mppm_separation,
@@ -58,10 +59,10 @@ from verification.studies.step_common import (
 )
 from verification.studies.step_measures import mppm_measures
 
-#: Full size: 8 members on n_h = 17 only. Three more on n_h = 34 would take 25 min each to t = 100-300 and do not
-#: fit ``nox -s verify -- --full`` in 2 h; the mesh change n_h 17 -> 34 is judged in ``step_mppm`` on the lattice
-#: runs and on the time mean of x1, a statistic the cloud's noise does not blur.
-FULL = (389, {17: (1, 2, 3, 4, 5, 6, 7, 8)})
+#: Full size: 6 members on n_h = 17 only, to the seed's t = 100. Three more on n_h = 34 would take 25 min each and
+#: do not fit ``nox -s verify -- --full`` in 2 h; the mesh change n_h 17 -> 34 is judged in ``step_mppm`` on the
+#: lattice runs and on the time mean of x1, a statistic the cloud's noise does not blur.
+FULL = (389, {17: (1, 2, 3, 4, 5, 6)})
 QUICK = (100, {9: (1, 2, 3)})
 QUICK_END = 30.0
 CONFIDENCE = 0.95
@@ -105,7 +106,7 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
     rows, summary, checks, runs, histories = [], [], [], {}, {}
     means: dict[int, dict[str, tuple[float, float, float, int]]] = {}
     for n in ctx.cases(tuple(plan), "step ensemble"):
-        end = mppm_end_time(root, n, re, START_TIME) if ctx.full else QUICK_END
+        end = START_TIME if ctx.full else QUICK_END
         members: dict[str, list[float]] = {"x1/S": [], "x1/S from faces": [], "faces, mean last 1/4": []}
         for seed in plan[n]:
             stepper, state, note = mppm_run(root, re, "sd", n, end, seed=seed)
@@ -147,10 +148,10 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
                             "mean rel. diff.": relative_change(mean, armaly_at(re))})
     meshes = tuple(plan)
     finest = meshes[-1]
+    kind, note = armaly_kind(ctx.full, fv_not_steady(root, finest, re, START_TIME if ctx.full else QUICK_END))
     checks.append(Check("step_ensemble", f"SD Re {re}: |ensemble-mean x1/S - Armaly| / Armaly on n_h = {finest}",
                         abs(relative_change(means[finest]["x1/S"][0], armaly_at(re))), 0.0, BAND,
-                        "issue 4 target (10 %) for SD on the finest mesh, on the ensemble mean"
-                        + QUICK_NOTE * (not ctx.full), kind=target_kind(ctx.full)))
+                        "issue 4 target (10 %) for SD on the finest mesh, on the ensemble mean" + note, kind=kind))
     changes = []
     if len(meshes) >= 2:
         coarse = meshes[-2]

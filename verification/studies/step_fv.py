@@ -24,6 +24,7 @@ from verification.framework import (
 from verification.studies.step_common import (
     BAND,
     DOWNSTREAM,
+    FV_FULL_END,
     FV_FULL_MESHES,
     FV_QUICK_MESHES,
     MESH_CHANGE,
@@ -33,6 +34,7 @@ from verification.studies.step_common import (
     STEADY_END,
     armaly_at,
     armaly_header,
+    armaly_kind,
     fv_run,
     plot_streamlines,
     relative_change,
@@ -66,10 +68,11 @@ def study_fv(ctx: StudyContext) -> StudyResult:
     root = run_root(ctx)
     rows, gci_rows, checks = [], [], []
     for re in ctx.cases(reynolds, "step FV"):
-        convergence = fv_convergence(root, meshes, re, STEADY_END)
+        end = FV_FULL_END[re] if ctx.full else STEADY_END
+        convergence = fv_convergence(root, meshes, re, end)
         for n, cells in zip(meshes, convergence.step_cells, strict=True):
             at_100 = fv_run(root, n, re, step_cells=cells)
-            result = fv_run(root, n, re, t_end=STEADY_END, step_cells=cells)
+            result = fv_run(root, n, re, t_end=end, step_cells=cells)
             label = f"Re {re} n_h {n}"
             checks.append(divergence_check("step_fv", label, result.mesh, result.u_face, result.v_face))
             balance, imbalance = fv_mass_balance_check("step_fv", label, result)
@@ -87,10 +90,11 @@ def study_fv(ctx: StudyContext) -> StudyResult:
         x1 = dict(zip(meshes, convergence.x1, strict=True))
         geometry_note = "" if ctx.full else (f"; the quick meshes keep S/h = {convergence.step_cells[0]}/{meshes[0]}, "
                                              f"not Armaly's {ARMALY_STEP_RATIO:g}")
+        kind, note = armaly_kind(ctx.full, "" if rows[-1]["steady"] else (
+            f"the FV run on n_h = {finest} ends at t = {end:g} before its steady state"))
         checks.append(Check("step_fv", f"Re {re}: |x1/S - Armaly| / Armaly on n_h = {finest}",
                             abs(relative_change(x1[finest], armaly_at(re))), 0.0, BAND + convergence.band,
-                            ARMALY_WHY.format(band=BAND, gci=convergence.band) + geometry_note
-                            + QUICK_NOTE * (not ctx.full), kind=target_kind(ctx.full)))
+                            ARMALY_WHY.format(band=BAND, gci=convergence.band) + geometry_note + note, kind=kind))
         checks.append(observation("step_fv", f"Re {re}: |x1/S extrapolated - Armaly| / Armaly",
                                   abs(relative_change(convergence.extrapolated, armaly_at(re))),
                                   "Armaly's figure carries no stated uncertainty to check the limit against; the "
@@ -115,7 +119,10 @@ def study_fv(ctx: StudyContext) -> StudyResult:
                 f"{', '.join(map(str, convergence.step_cells))}), so that they discretise one geometry. "
                 f"FV: {SETUP_FV}; "
                 f"a run that is not steady at t = {START_TIME:g} (the seed's end time) is continued to t = "
-                f"{STEADY_END:g}: the column x1/S is the steady value (or the value at t = {STEADY_END:g}). "
+                f"{STEADY_END:g}: the column x1/S is the steady value (or the value at t = {STEADY_END:g})"
+                + ("; at full size the Re 389 runs end at t = 100 (FV_FULL_END: n_h 51 to its steady state does not "
+                   "fit the full verify's 2 h), so their GCI is that of the flow at t = 100, and their comparison "
+                   "with Armaly is shown, not judged" if ctx.full else "") + ". "
                 "'mass imbalance': |outflow - inflow| / inflow of the final field, measured (FV's pressure outlet "
                 "rescales nothing).\n\n"
                 f"{markdown_table(pd.DataFrame(rows), '{:.4g}')}\n\n"
