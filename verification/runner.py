@@ -26,6 +26,7 @@ from tqdm import tqdm
 
 import verification.studies
 from partflow import provenance, store
+from partflow.cli_common import print_error
 from verification.framework import STUDIES, Check, Kind, StudyContext, StudyResult
 
 REPORT_TITLES = {
@@ -165,7 +166,7 @@ def run(names: list[str] | None, full: bool, out: Path, *, cached_only: bool = F
     import_failures = load_studies()
     unknown = [n for n in names or [] if n not in STUDIES]
     if unknown:
-        print(f"unknown study name(s): {', '.join(unknown)}; known: {', '.join(sorted(STUDIES))}", file=sys.stderr)
+        print_error(f"unknown study name(s): {', '.join(unknown)}; known: {', '.join(sorted(STUDIES))}")
         for failure in import_failures:
             print(f"could not import {failure}", file=sys.stderr)
         return 2

@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from partflow.cli_common import Parser, print_error
 from partflow.errors import InvalidArgumentError
 from partflow.validation import check_output_directory
 
@@ -30,7 +31,7 @@ def _add_run_commands(run_parsers: argparse._SubParsersAction) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="partflow", description=__doc__)
+    parser = Parser(prog="partflow", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     verify = commands.add_parser("verify", help="run verification studies and write reports")
     verify.add_argument("--study", action="append", default=[], metavar="NAME",
@@ -66,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             check_output_directory("--out", out)
         except InvalidArgumentError as error:
-            print(f"partflow: error: {error}", file=sys.stderr)
+            print_error(str(error))
             return 2
         return runner.run(args.study, args.full, out, cached_only=args.cached_only, fail_fast=args.fail_fast)
     return int(args.handler(args) or 0)

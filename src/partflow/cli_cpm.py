@@ -14,11 +14,11 @@ solutions per method), and prints the L1 error, size and CPU time of each method
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from partflow.cli_common import print_error
 from partflow.cpm.cases import METHODS, SCALAR_CASES, CaseResult
 from partflow.cpm.interaction_cases import INTERACTION_CASES
 from partflow.cpm.system_cases import SHOCK_TUBES
@@ -91,10 +91,10 @@ def _guarded(run) -> int:
     try:
         return run()
     except SimulationBlowUpError as error:
-        print(f"blow-up at step {error.step}, t = {error.time:g}: {error}", file=sys.stderr)
+        print_error(f"blow-up at step {error.step}, t = {error.time:g}: {error}")
         return 3
     except PartflowError as error:
-        print(f"error: {error}", file=sys.stderr)
+        print_error(str(error))
         return 2
 
 

@@ -22,6 +22,7 @@ import numpy as np
 from tqdm import tqdm
 
 from partflow.cases import REGISTRY, CaseSpec
+from partflow.cli_common import print_error
 from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
 from partflow.io import save_checkpoint, write_mesh_vtk, write_particles_vtk
 from partflow.mppm.controller import code_mismatch, load_state, run, settings_from_meta
@@ -170,8 +171,8 @@ def _run_case_command(args: argparse.Namespace, spec: CaseSpec) -> int:
               f"{state.compile_seconds:.1f} s apart; output in {out}")
         return 0
     except SimulationBlowUpError as error:
-        print(f"partflow: error: {error}", file=sys.stderr)
+        print_error(str(error))
         return 3
     except PartflowError as error:
-        print(f"partflow: error: {error}", file=sys.stderr)
+        print_error(str(error))
         return 2

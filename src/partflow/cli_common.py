@@ -1,0 +1,28 @@
+"""What every ``partflow`` command shares: one error prefix, and an argument parser that uses it.
+
+Every error a command reports reaches stderr as one line that starts with :data:`ERROR_PREFIX`:
+argument errors from argparse (whose own prefix, ``PROG: error:``, would read ``partflow run
+burgers: error:`` under a sub-command) as well as the errors the commands raise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import NoReturn
+
+ERROR_PREFIX = "partflow: error:"
+
+
+def print_error(message: str) -> None:
+    """Write ``message`` to stderr as one error line under :data:`ERROR_PREFIX`."""
+    print(f"{ERROR_PREFIX} {message}", file=sys.stderr)
+
+
+class Parser(argparse.ArgumentParser):
+    """:class:`argparse.ArgumentParser` whose argument errors read ``partflow: error: ...`` (the usage
+    line of the command stays above it); its sub-parsers are of this class too."""
+
+    def error(self, message: str) -> NoReturn:
+        self.print_usage(sys.stderr)
+        self.exit(2, f"{ERROR_PREFIX} {message}\n")
