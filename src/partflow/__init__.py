@@ -10,10 +10,12 @@ from partflow.errors import (
     PartflowError,
     SimulationBlowUpError,
 )
-from partflow.kernel_cache import discard_stale_kernel_caches
+from partflow.kernel_cache import discard_stale_kernel_caches, ensure_kernel_cache
 
-# Before any kernel compiles (they compile on first call): numba's cache does not see edits to the
-# kernels a cached kernel calls from another file (partflow.kernel_cache).
+# Before any kernel is decorated: a read-only install falls back to a private cache folder, then to
+# no cache (numba would refuse to decorate); numba's cache does not see edits to the kernels a cached
+# kernel calls from another file (partflow.kernel_cache).
+ensure_kernel_cache()
 discard_stale_kernel_caches()
 
 __version__ = "0.1.0"
