@@ -1,14 +1,29 @@
-"""nox sessions: tests, verify (quick by default, ``-- --full`` for the seed's ranges), mutants, benchmarks,
-lint."""
+"""nox sessions: tests (on every installed Python of 3.11-3.13), verify (quick by default, ``-- --full`` for
+the seed's ranges), mutants, benchmarks, lint, docs."""
 
 import os
 import shutil
+import sys
 
 import nox
 
 nox.options.sessions = ["tests", "verify"]
 nox.options.reuse_existing_virtualenvs = True
-PYTHON = "3.11"
+# A Python of PYTHONS that is not installed is skipped, not failed (nox's default fails under CI=true).
+nox.options.error_on_missing_interpreters = False
+PYTHONS = ["3.11", "3.12", "3.13"]
+
+
+def _first_installed_python() -> str:
+    """The first of :data:`PYTHONS` on PATH (else the version of the Python running nox): the one
+    interpreter of the sessions whose results do not depend on the Python version."""
+    for version in PYTHONS:
+        if shutil.which(f"python{version}"):
+            return version
+    return f"{sys.version_info.major}.{sys.version_info.minor}"
+
+
+PYTHON = _first_installed_python()
 
 
 def _environment(wait_policy: str | None = "PASSIVE") -> dict[str, str]:
@@ -25,9 +40,9 @@ def _environment(wait_policy: str | None = "PASSIVE") -> dict[str, str]:
     return env
 
 
-@nox.session(python=PYTHON)
+@nox.session(python=PYTHONS)
 def tests(session: nox.Session) -> None:
-    """Unit, property and reproduction tests."""
+    """Unit, property and reproduction tests, on each installed Python of :data:`PYTHONS`."""
     session.install("-e", ".[test]")
     session.run("pytest", "tests", "-q", *session.posargs, env=_environment())
 
@@ -88,3 +103,12 @@ def lint(session: nox.Session) -> None:
     """ruff over the package, the harness, the tests and the benchmarks."""
     session.install("ruff")
     session.run("ruff", "check", "src", "verification", "tests", "benchmarks", "noxfile.py")
+
+
+@nox.session(python=PYTHON)
+def docs(session: nox.Session) -> None:
+    """The documentation site in docs/_build/html (Sphinx: getting started, the studies and their reports, the
+    API reference from the docstrings); any warning fails the build."""
+    session.install("-e", ".[docs]")
+    session.run("sphinx-build", "-W", "--keep-going", "-b", "html", "docs", "docs/_build/html", *session.posargs,
+                env={"MPLBACKEND": "Agg", "NUMBA_NUM_THREADS": "1"})

@@ -1,4 +1,5 @@
-"""Command-line interface: ``partflow verify`` and ``partflow run CASE``."""
+"""Command-line interface: ``partflow verify``, ``partflow studies``, ``partflow run CASE`` and
+``partflow --version`` (also as ``python -m partflow``)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from partflow import __version__
 from partflow.cli_common import Parser, print_error
 from partflow.errors import InvalidArgumentError
 from partflow.validation import check_output_directory
@@ -32,6 +34,7 @@ def _add_run_commands(run_parsers: argparse._SubParsersAction) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = Parser(prog="partflow", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"partflow {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
     verify = commands.add_parser("verify", help="run verification studies and write reports")
     verify.add_argument("--study", action="append", default=[], metavar="NAME",
