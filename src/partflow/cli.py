@@ -1,5 +1,6 @@
-"""Command-line interface: ``partflow verify``, ``partflow studies``, ``partflow run CASE`` and
-``partflow --version`` (also as ``python -m partflow``)."""
+"""Command-line interface: ``partflow verify``, ``partflow studies``, ``partflow run CASE``, ``partflow
+warmup`` and ``partflow --version`` (also as ``python -m partflow``). A run whose kernels are not in
+numba's cache says so before its first step (:func:`partflow.kernels.compile_visibly`)."""
 
 from __future__ import annotations
 
@@ -48,6 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="use stored long runs only: a study whose runs are missing or were computed by other "
                              "code fails as STALE instead of recomputing them")
     commands.add_parser("studies", help="list the verification studies")
+    commands.add_parser("warmup", help="compile (or load from the cache) every numba kernel; report the seconds")
     run = commands.add_parser("run", help="run one case")
     _add_run_commands(run.add_subparsers(dest="case", required=True))
     return parser
@@ -73,7 +75,14 @@ def main(argv: list[str] | None = None) -> int:
             print_error(str(error))
             return 2
         return runner.run(args.study, args.full, out, cached_only=args.cached_only, fail_fast=args.fail_fast)
-    return int(args.handler(args) or 0)
+    if args.command == "warmup":
+        from partflow.warmup import warmup_command
+
+        return warmup_command()
+    from partflow.kernels import compile_visibly
+
+    with compile_visibly(args.kernel_group):
+        return int(args.handler(args) or 0)
 
 
 if __name__ == "__main__":

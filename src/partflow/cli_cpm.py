@@ -38,7 +38,7 @@ def add_cpm_commands(subparsers: argparse._SubParsersAction) -> None:
     burgers = subparsers.add_parser("burgers", parents=[common], help="CPM scalar cases (seed 'Burger's Equation')",
                                     description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     burgers.add_argument("--case", choices=tuple(SCALAR_CASES), default="step")
-    burgers.set_defaults(handler=run_burgers_command)
+    burgers.set_defaults(handler=run_burgers_command, kernel_group="cpm")
     tube = subparsers.add_parser("shocktube", parents=[common], help="CPM isothermal shock tubes",
                                  description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     tube.add_argument("--tube", choices=tuple(SHOCK_TUBES), default="tube1")
@@ -46,12 +46,12 @@ def add_cpm_commands(subparsers: argparse._SubParsersAction) -> None:
     tube.add_argument("--t-end", type=float, default=0.25)
     tube.add_argument("--ramp", action="store_true",
                       help="CPM starts from a linear ramp over 0.5 +- 1/(size-1) instead of the split jump")
-    tube.set_defaults(handler=run_shocktube_command)
+    tube.set_defaults(handler=run_shocktube_command, kernel_group="cpm")
     interaction = subparsers.add_parser("interaction", parents=[common],
                                         help="CPM shock collisions and wall reflections (isothermal)",
                                         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     interaction.add_argument("--case", choices=tuple(INTERACTION_CASES), default="collision")
-    interaction.set_defaults(handler=run_interaction_command)
+    interaction.set_defaults(handler=run_interaction_command, kernel_group="cpm")
     valve = subparsers.add_parser("valve", parents=[common], help="CPM water hammer: valve closure",
                                   description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     valve.add_argument("--v0", type=float, default=1e-3, help="initial velocity (> 0)")
@@ -59,7 +59,7 @@ def add_cpm_commands(subparsers: argparse._SubParsersAction) -> None:
     valve.add_argument("--closure-time", type=float, default=0.0, help="cosine closure duration (0: sudden)")
     valve.add_argument("--system", choices=("linear", "isothermal"), default="linear")
     valve.add_argument("--t-end", type=float, default=12.5)
-    valve.set_defaults(handler=run_valve_command)
+    valve.set_defaults(handler=run_valve_command, kernel_group="cpm")
 
 
 def _methods(args: argparse.Namespace) -> list[str]:

@@ -51,7 +51,7 @@ def _add_case(subparsers: argparse._SubParsersAction, spec: CaseSpec) -> None:
     parser.add_argument("--continue-with-this-code", action="store_true",
                         help="with --resume: continue a checkpoint whose steps other code computed")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    parser.set_defaults(handler=lambda args: _run_case_command(args, spec))
+    parser.set_defaults(handler=lambda args: _run_case_command(args, spec), kernel_group="mppm")
 
 
 def add_mppm_commands(subparsers: argparse._SubParsersAction) -> None:
@@ -144,11 +144,16 @@ def _run_case_command(args: argparse.Namespace, spec: CaseSpec) -> int:
         out.mkdir(parents=True, exist_ok=True)
         meta = {"case": asdict(case)}
         bar = tqdm(total=t_end, initial=state.time, unit="t", disable=args.no_progress, file=sys.stderr,
-                   mininterval=0.5,
+                   mininterval=0.5, smoothing=0,
                    bar_format="{l_bar}{bar}| t={n:.3f}/{total:g} [{elapsed}<{remaining}]{postfix}")
         next_output = [int(state.time / output_every + 1e-9)]
+        jit_seen = [state.compile_seconds]
 
         def progress(current: State) -> None:
+            # Kernel compilation stays out of the bar's elapsed time and ETA (the mean rate since its start).
+            if not bar.disable:  # a disabled bar keeps no clock
+                bar.start_t += current.compile_seconds - jit_seen[0]
+            jit_seen[0] = current.compile_seconds
             bar.set_postfix_str(f"dt={current.history[-1][1]:.3g} residual={current.residual:.3g}", refresh=False)
             bar.update(min(current.time, t_end) - bar.n)
             if current.time >= (next_output[0] + 1) * output_every * (1 - 1e-12):
