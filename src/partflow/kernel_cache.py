@@ -94,6 +94,11 @@ def writable_directory(directory: Path) -> bool:
     return True
 
 
+def _user_id() -> int:
+    """This process's user id (0 where the system has none, as on Windows)."""
+    return os.getuid() if hasattr(os, "getuid") else 0
+
+
 def _private_directory(directory: Path) -> bool:
     """Whether ``directory`` (made with mode 0700 if missing) is a real folder of this user that no one
     else can write: numba's cache files are pickles, which another user must not be able to plant."""
@@ -102,7 +107,7 @@ def _private_directory(directory: Path) -> bool:
         info = directory.lstat()
     except OSError:
         return False
-    return (stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid() and not info.st_mode & 0o022
+    return (stat.S_ISDIR(info.st_mode) and info.st_uid == _user_id() and not info.st_mode & 0o022
             and writable_directory(directory))
 
 
@@ -142,7 +147,7 @@ def ensure_kernel_cache(root: Path | None = None, fallback_root: Path | None = N
     user = os.environ.get("NUMBA_CACHE_DIR")
     tried = ", ".join([str(package), *([f"NUMBA_CACHE_DIR={user}"] if user else []), str(user_wide_cache_root())])
     fallback = Path(tempfile.gettempdir() if fallback_root is None else fallback_root)
-    fallback = fallback / f"{FALLBACK_PREFIX}-{os.getuid()}"
+    fallback = fallback / f"{FALLBACK_PREFIX}-{_user_id()}"
     if _private_directory(fallback):
         os.environ["NUMBA_CACHE_DIR"] = str(fallback)
         numba_config = sys.modules.get("numba.core.config")
