@@ -1,4 +1,6 @@
-"""Command-line interface: ``partflow verify`` and ``partflow run CASE``."""
+"""Command-line interface: ``partflow verify``, ``partflow studies``, ``partflow run CASE``, ``partflow
+warmup`` and ``partflow --version`` (also as ``python -m partflow``). A run whose kernels are not in
+numba's cache says so before its first step (:func:`partflow.kernels.compile_visibly`)."""
 
 from __future__ import annotations
 
@@ -6,6 +8,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from partflow import __version__
+from partflow.cli_common import Parser, print_error
 from partflow.errors import InvalidArgumentError
 from partflow.validation import check_output_directory
 
@@ -30,7 +34,8 @@ def _add_run_commands(run_parsers: argparse._SubParsersAction) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="partflow", description=__doc__)
+    parser = Parser(prog="partflow", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"partflow {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
     verify = commands.add_parser("verify", help="run verification studies and write reports")
     verify.add_argument("--study", action="append", default=[], metavar="NAME",
@@ -44,6 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="use stored long runs only: a study whose runs are missing or were computed by other "
                              "code fails as STALE instead of recomputing them")
     commands.add_parser("studies", help="list the verification studies")
+    commands.add_parser("warmup", help="compile (or load from the cache) every numba kernel; report the seconds")
     run = commands.add_parser("run", help="run one case")
     _add_run_commands(run.add_subparsers(dest="case", required=True))
     return parser
@@ -66,10 +72,17 @@ def main(argv: list[str] | None = None) -> int:
         try:
             check_output_directory("--out", out)
         except InvalidArgumentError as error:
-            print(f"partflow: error: {error}", file=sys.stderr)
+            print_error(str(error))
             return 2
         return runner.run(args.study, args.full, out, cached_only=args.cached_only, fail_fast=args.fail_fast)
-    return int(args.handler(args) or 0)
+    if args.command == "warmup":
+        from partflow.warmup import warmup_command
+
+        return warmup_command()
+    from partflow.kernels import compile_visibly
+
+    with compile_visibly(args.kernel_group):
+        return int(args.handler(args) or 0)
 
 
 if __name__ == "__main__":
