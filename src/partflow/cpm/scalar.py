@@ -6,10 +6,12 @@ with the characteristic speed ``dx/dt = f'(u)``, so ``u`` is constant along each
 a gap wider than ``add_spacing`` with the linearly interpolated value; for Burgers' equation
 ``f'(u) = u`` is linear, so this value lies on the centred fan through the two neighbours
 (a rarefaction fan is reproduced exactly). Particles closer than ``merge_spacing`` whose
-values differ by at most ``merge_jump`` are merged conservatively. Where two regular
-neighbours meet, a shock particle is created; it moves with the Rankine-Hugoniot speed
-``sigma = (f(u_L) - f(u_R))/(u_L - u_R)`` and absorbs the particles that run into it. The
-solution is the piecewise-linear interpolant of the particles, discontinuous at shocks.
+values differ by at most ``merge_jump`` are merged conservatively, the pairs chosen so that
+mirrored data get mirrored merges. Where two regular neighbours meet, a shock particle is
+created (catching at once any further neighbour met at the same point); it moves with the
+Rankine-Hugoniot speed ``sigma = (f(u_L) - f(u_R))/(u_L - u_R)`` and absorbs the particles
+that run into it. The solution is the piecewise-linear interpolant of the particles,
+discontinuous at shocks.
 """
 
 from __future__ import annotations

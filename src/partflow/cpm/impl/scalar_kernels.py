@@ -205,6 +205,82 @@ def _merge_pair(x, u, kind, n, gxl, gul, gxr, gur, i, counters):
 
 
 @njit(cache=True)
+def _is_merge_candidate(x, u, kind, i, merge_spacing, merge_jump):
+    """Regular neighbours ``i, i+1`` closer than ``merge_spacing`` with values within ``merge_jump``."""
+    return kind[i] == REGULAR and kind[i + 1] == REGULAR and x[i + 1] - x[i] < merge_spacing \
+        and abs(u[i + 1] - u[i]) <= merge_jump
+
+
+@njit(cache=True)
+def _merge_selection(x, u, kind, n, merge_spacing, merge_jump):
+    """Left indices ``i`` of the pairs ``(i, i+1)`` to merge this step, mirror-symmetric.
+
+    A pair is a candidate when both are regular, closer than ``merge_spacing`` and their values
+    differ by at most ``merge_jump``. Chosen pairs lie at least 3 apart, so the neighbours
+    ``i-1`` and ``i+2`` that :func:`_merge_pair` reads are untouched by every other merge and the
+    merges are independent of their order. Candidates closer than 3 form a cluster; in each
+    cluster the left half is chosen greedily from its left end and the right half greedily from
+    its right end; where the two middle picks clash, the pair between them is taken if it is a
+    candidate, else the one with the clearly smaller gap, else neither. The choice is thus the
+    mirror image of the choice for the mirrored particles (a left-to-right greedy scan is not,
+    and shifted the stationary shock of the sine case by 2.8e-7 at N = 512).
+    """
+    cand = np.empty(max(n, 1), dtype=np.int64)
+    m = 0
+    for i in range(1, n - 2):
+        if _is_merge_candidate(x, u, kind, i, merge_spacing, merge_jump):
+            cand[m] = i
+            m += 1
+    chosen = np.empty(m, dtype=np.int64)
+    right = np.empty(m, dtype=np.int64)
+    count = 0
+    start = 0
+    while start < m:
+        end = start
+        while end + 1 < m and cand[end + 1] - cand[end] < 3:
+            end += 1
+        middle = cand[start] + cand[end]  # twice the cluster's centre
+        first = count
+        for k in range(start, end + 1):  # left half, greedy from the left end
+            if 2 * cand[k] > middle:
+                break
+            if count == first or cand[k] - chosen[count - 1] >= 3:
+                chosen[count] = cand[k]
+                count += 1
+        picks = 0
+        for k in range(end, start - 1, -1):  # right half, greedy from the right end
+            if 2 * cand[k] < middle:
+                break
+            if picks == 0 or right[picks - 1] - cand[k] >= 3:
+                right[picks] = cand[k]
+                picks += 1
+        if count > first and picks > 0:
+            lo = chosen[count - 1]
+            hi = right[picks - 1]
+            if hi == lo:  # the centre candidate, picked from both ends
+                picks -= 1
+            elif hi - lo < 3:  # the two middle picks clash: the centre pair, else the closer one
+                count -= 1
+                picks -= 1
+                gap_lo = x[lo + 1] - x[lo]
+                gap_hi = x[hi + 1] - x[hi]
+                if hi - lo == 2 and _is_merge_candidate(x, u, kind, lo + 1, merge_spacing, merge_jump):
+                    chosen[count] = lo + 1
+                    count += 1
+                elif gap_lo < (1.0 - 1e-9) * gap_hi:
+                    chosen[count] = lo
+                    count += 1
+                elif gap_hi < (1.0 - 1e-9) * gap_lo:
+                    right[picks] = hi
+                    picks += 1
+        for k in range(picks - 1, -1, -1):
+            chosen[count] = right[k]
+            count += 1
+        start = end + 1
+    return chosen[:count]
+
+
+@njit(cache=True)
 def advance(x, u, kind, gxl, gul, gxr, gur, n, t, t_end, dt_max, law, a, add_spacing, merge_spacing,
             merge_jump, periodic, x_left, x_right, inflow_left, inflow_right, counters, max_steps):
     """Advance the particles from ``t`` to ``t_end``; return ``(n, t, status)``.
@@ -212,10 +288,13 @@ def advance(x, u, kind, gxl, gul, gxr, gur, n, t, t_end, dt_max, law, a, add_spa
     Each step: ``dt = min(dt_max, t_end - t, first collision of two regular neighbours)``;
     regular particles and ghosts move exactly, ``x += f'(u) dt``; shock particles move with the
     Rankine-Hugoniot speed by Heun's rule, absorbing the regular particles that reach them;
-    colliding regular neighbours become a shock particle; touching shocks merge; then
+    colliding regular neighbours become a shock particle, which also catches at once a further
+    regular neighbour met at the same point (several particles of a linear ramp focus together);
+    touching shocks merge; then
     boundaries (periodic rotation, or removal of outgoing particles and inflow of the constant
     ``inflow_*`` state where it is finite), additions where a gap exceeds ``add_spacing`` and
-    conservative merges where a gap is below ``merge_spacing`` with a jump below ``merge_jump``.
+    conservative merges where a gap is below ``merge_spacing`` with a jump below ``merge_jump``
+    (pairs chosen mirror-symmetrically by :func:`_merge_selection`).
     """
     capacity = x.size
     length = x_right - x_left
@@ -286,6 +365,21 @@ def advance(x, u, kind, gxl, gul, gxr, gur, n, t, t_end, dt_max, law, a, add_spa
                     kind[k] = DEAD
                     counters[7] += 1
                     continue
+                elif kind[i] == SHOCK and characteristic_speed(law, a, u[k]) < characteristic_speed(
+                        law, a, shock_left_state(x, u, kind, gxl, gul, i, x[i])):
+                    # a third particle met at the same point (all of a linear ramp focus at once):
+                    # it is caught now, so the first step's states are those of the outermost pair
+                    gxr[i], gur[i] = x[k], u[k]
+                    kind[k] = DEAD
+                    counters[6] += 1
+                    continue
+                elif kind[k] == SHOCK and characteristic_speed(law, a, u[i]) > characteristic_speed(
+                        law, a, shock_right_state(x, u, kind, n, gxr, gur, k, x[k])):
+                    gxl[k], gul[k] = x[i], u[i]
+                    kind[i] = DEAD
+                    counters[6] += 1
+                    i = k
+                    continue
             i = k
         n = _compact(x, u, kind, gxl, gul, gxr, gur, n)
         for i in range(n):
@@ -327,16 +421,9 @@ def advance(x, u, kind, gxl, gul, gxr, gur, n, t, t_end, dt_max, law, a, add_spa
             else:
                 n = _insert(x, u, kind, gxl, gul, gxr, gur, n, n, xm, 0.5 * (ur + ul))
             counters[2] += 1
-        merged = False
-        i = 1
-        while i < n - 2:
-            if kind[i] == REGULAR and kind[i + 1] == REGULAR and kind[i - 1] != DEAD \
-                    and x[i + 1] - x[i] < merge_spacing and abs(u[i + 1] - u[i]) <= merge_jump:
-                _merge_pair(x, u, kind, n, gxl, gul, gxr, gur, i, counters)
-                merged = True
-                i += 3
-            else:
-                i += 1
-        if merged:
+        chosen = _merge_selection(x, u, kind, n, merge_spacing, merge_jump)
+        for i in chosen:
+            _merge_pair(x, u, kind, n, gxl, gul, gxr, gur, i, counters)
+        if chosen.size:
             n = _compact(x, u, kind, gxl, gul, gxr, gur, n)
     return n, t, STATUS_DONE
