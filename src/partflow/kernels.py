@@ -97,7 +97,7 @@ def record_seconds(group: str, seconds: float) -> None:
     try:
         saved = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
         saved = saved if isinstance(saved, dict) else {}
-        saved[group] = round(seconds, 1)
+        saved[group] = round(seconds, 3)  # a warm process compiles a small kernel in hundredths of a second
         path.write_text(json.dumps(saved) + "\n", encoding="utf-8")
     except (OSError, ValueError):
         return

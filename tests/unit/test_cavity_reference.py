@@ -6,6 +6,7 @@ import pytest
 
 from verification.framework import Kind
 from verification.studies.cavity import mppm_checks
+from verification.studies.cavity_common import CavityPlan
 from verification.studies.cavity_reference import (
     UNPROVEN_SAFETY,
     Reference,
@@ -59,22 +60,36 @@ def errors_for(ps: float, sd: float, meshes=(32,)) -> dict[str, dict[int, dict]]
             for m, value in (("ps", ps), ("sd", sd))}
 
 
-def testmppm_checks_tell_sd_from_ps():
-    passed = {c.name: c for c in mppm_checks(100, (32,), errors_for(0.04, 0.01), 1e-3, 20.0)}
-    failed = {c.name: c for c in mppm_checks(100, (32,), errors_for(0.01, 0.04), 1e-3, 20.0)}
+QUICK = CavityPlan((100,), (32,), (32,), (20.0,), False)
+
+
+def test_mppm_checks_tell_sd_from_ps():
+    passed = {c.name: c for c in mppm_checks(100, QUICK, errors_for(0.04, 0.01), 1e-3)}
+    failed = {c.name: c for c in mppm_checks(100, QUICK, errors_for(0.01, 0.04), 1e-3)}
     ratio = "Re 100, 32^2: PS/SD max|f - ref|"
     assert passed[ratio].passed and not failed[ratio].passed
     assert all(c.kind is Kind.CHECK for c in passed.values())
-    same = {c.name: c for c in mppm_checks(100, (32,), errors_for(0.02, 0.02), 1e-3, 20.0)}
+    same = {c.name: c for c in mppm_checks(100, QUICK, errors_for(0.02, 0.02), 1e-3)}
     assert not same[ratio].passed                     # PS where SD is asked: equal errors must fail
 
 
 def test_mppm_sd_at_the_target_mesh_is_a_target_and_orders_are_judged():
-    checks = {c.name: c for c in mppm_checks(400, (32, 64, 128), errors_for(0.08, 0.02, (32, 64, 128)), 1e-3, 100.0)}
+    plan = CavityPlan((400,), (32, 64, 128), (32, 64, 128), (60.0,), True)
+    checks = {c.name: c for c in mppm_checks(400, plan, errors_for(0.08, 0.02, (32, 64, 128)), 1e-3)}
     assert checks["Re 400: SD max(|f - ref| - GCI band) at 128^2"].kind is Kind.TARGET
     sd_order = checks["Re 400: SD: observed order of max|f - ref| over 32^2, 64^2, 128^2"]
     assert sd_order.kind is Kind.CHECK and sd_order.observed == pytest.approx(1.0)
     assert checks["Re 400: PS: observed order of max|f - ref| over 32^2, 64^2, 128^2"].kind is Kind.OBSERVATION
+
+
+def test_ps_is_judged_only_on_the_meshes_it_runs():
+    plan = CavityPlan((1000,), (32, 64, 128), (32, 64), (100.0,), True)
+    errors = errors_for(0.08, 0.02, (32, 64, 128))
+    del errors["ps"][128]
+    checks = {c.name: c for c in mppm_checks(1000, plan, errors, 1e-3)}
+    assert {"Re 1000, 32^2: PS/SD max|f - ref|", "Re 1000, 64^2: PS/SD max|f - ref|"} <= set(checks)
+    assert "Re 1000, 128^2: PS/SD max|f - ref|" not in checks
+    assert "Re 1000: PS: observed order of max|f - ref| over 32^2, 64^2" in checks
 
 
 def test_density_checks_fail_when_ps_beats_sd():

@@ -23,7 +23,7 @@ from partflow.mppm.step import (
     zero_gradient_outflow,
 )
 from verification.studies.step import _accuracy_checks, armaly_slope_band
-from verification.studies.step_common import armaly_at
+from verification.studies.step_common import armaly_at, armaly_kind
 from verification.studies.step_ensemble import CONFIDENCE, _prediction_half_width
 from verification.studies.step_measures import (
     FVConvergence,
@@ -157,10 +157,20 @@ def test_accuracy_checks_fail_for_ps_in_place_of_sd_and_for_a_wrong_x1():
     reference = FVConvergence(meshes=(9, 18, 27), step_cells=(8, 16, 24), x1=(2.722, 2.779, 2.796), gci=gci, note="")
 
     def verdict(sd, ps):
-        checks = _accuracy_checks(100, {("sd", 9): sd, ("ps", 9): ps}, (9,), reference, {9: 2.722}, full=False)
+        checks = _accuracy_checks(100, {("sd", 9): sd, ("ps", 9): ps}, (9,), reference, {9: 2.722}, False,
+                                  armaly_kind(False, ""))
         return {c.name.split(":")[1].strip()[:20]: c.passed for c in checks if c.counts}
 
     assert all(verdict(2.98, 3.32).values())
     assert not all(verdict(3.32, 3.32).values())  # PS where SD is asked: equal errors
     assert list(verdict(2.9, 2.9).values()) == [True, False]  # ... even where both are close to the FV limit
     assert not all(verdict(4.7, 5.0).values())  # a wrong viscosity (x1 of Re 200)
+
+
+def test_armaly_is_judged_only_on_a_steady_run():
+    from verification.framework import Kind
+
+    assert armaly_kind(True, "") == (Kind.TARGET, "")
+    kind, note = armaly_kind(True, "the FV reference on n_h = 34 is not steady at t = 100")
+    assert kind is Kind.OBSERVATION and "not judged" in note and "not steady" in note
+    assert armaly_kind(False, "")[0] is Kind.OBSERVATION

@@ -276,9 +276,11 @@ def mppm_plan(ctx: StudyContext) -> CavityPlan:
 def steady_drift(history: np.ndarray, window: float = 10.0) -> float:
     """``|mean Q(last window) - mean Q(window before)| / mean Q(last window)``: the drift of the recirculation
     flow rate (history column 3) between the last two windows of a run; the fluctuations of the moving cloud
-    average out over a window."""
+    average out over a window; NaN for a run shorter than two windows."""
     time, flow = history[:, 0], history[:, 3]
     end = time[-1]
+    if end < 2.0 * window:  # too short to tell: NaN, which no check passes
+        return float("nan")
     last = flow[time > end - window].mean()
     before = flow[(time > end - 2.0 * window) & (time <= end - window)].mean()
     return float(abs(last - before) / last)
