@@ -56,24 +56,24 @@ def burgers_study(ctx: StudyContext) -> StudyResult:
                                 "the smooth part (order 2), jumps are carried by coincident pairs"))
             checks.append(Check(name, "advection: UD observed order", orders["upwind"], 0.3, 1.05,
                                 "first-order scheme, below 1 with discontinuous data (theory 1/2 for jumps)"))
-            checks += fv_order_checks(name, "advection", orders, "jumps", skip=("upwind",))
+            checks += fv_order_checks(name, "advection", orders, "jumps", skip=("upwind",), frame=frame)
         if case == "linear":
             cpm = frame[frame.method == "cpm"]
             checks.append(Check(name, "u0 = -x: CPM max L1 over N", float(cpm.L1.max()), 0.0, 1e-12,
                                 "linear data stay linear under Burgers and particles move exactly, so "
                                 "the interpolant is exact up to round-off"))
-            checks += fv_order_checks(name, "u0 = -x", orders, "smooth")
+            checks += fv_order_checks(name, "u0 = -x", orders, "smooth", frame=frame)
         if case == "step":
             c, text = fewer_particles_checks(name, frame, "step")
             checks += c + [shock_check(name, frame, "step", length)]
-            checks += fv_order_checks(name, "step", orders, "jumps")
+            checks += fv_order_checks(name, "step", orders, "jumps", frame=frame)
             md.append(text)
         if case == "sine":
             checks.append(Check(name, "sine: CPM observed order", orders["cpm"], 1.8, 2.3,
                                 "exact characteristics + exact shock states from the ghost lines; the "
                                 "error is the O(h^2) interpolation of the initial data"))
             checks.append(shock_check(name, frame, "sine", length))
-            checks += fv_order_checks(name, "sine", orders, "jumps")
+            checks += fv_order_checks(name, "sine", orders, "jumps", frame=frame)
             mass = sine_mass_drift(sizes["cpm"][-1])
             jump = 2.0 * float(burgers_sine(np.array([0.5 - 1e-12]), 0.3)[0])
             checks.append(Check(name, "sine: |mass(t) - mass(0)| / ([u] x 1e-3)", mass / (jump * 1e-3),

@@ -60,17 +60,30 @@ ORDER_ALLOWANCE = 0.2
 
 
 def fv_order_checks(study: str, case: str, orders: dict[str, float], solution: str,
-                    skip: tuple[str, ...] = ()) -> list[Check]:
+                    skip: tuple[str, ...] = (), frame: pd.DataFrame | None = None) -> list[Check]:
     """A check of each FV baseline's observed L1 order (``orders``) against :data:`FV_ORDER_THEORY`
-    [``solution``] widened by :data:`ORDER_ALLOWANCE`; ``skip``: methods the study judges with a band of its own."""
+    [``solution``] widened by :data:`ORDER_ALLOWANCE` (``skip``: methods the study judges with a band of its
+    own), and with the sweep's ``frame``, Van Leer's L1 below upwind's at their finest common size: the orders
+    alone cannot tell a Van Leer fallen back to first order from upwind where the solution has shocks."""
     checks = []
     for method, (low, high, why) in FV_ORDER_THEORY[solution].items():
-        if method in skip or method not in orders:
+        if method in skip:
             continue
+        if method not in orders:
+            raise ValueError(f"{study} {case}: no observed order of {method} to judge (was it run?)")
         label = "UD" if method == "upwind" else "Van Leer"
         checks.append(Check(study, f"{case}: {label} observed order", orders[method], (1.0 - ORDER_ALLOWANCE) * low,
                             (1.0 + ORDER_ALLOWANCE) * high, f"{why} (theory [{low:g}, {high:g}], "
                             f"{ORDER_ALLOWANCE:.0%} allowance for a three-level fit)"))
+    if frame is not None:
+        sizes = sorted(set(frame[frame.method == "upwind"]["N (initial)"]) & set(frame[frame.method == "vanleer"]
+                                                                                ["N (initial)"]))
+        at = frame[frame["N (initial)"] == sizes[-1]].set_index("method")["L1"]
+        checks.append(Check(study, f"{case}: Van Leer L1 / UD L1 at {sizes[-1]} cells", at["vanleer"] / at["upwind"],
+                            0.0, float(np.nextafter(1.0, 0.0)),
+                            "at equal cells the limited second-order reconstruction is more accurate than first-order "
+                            "upwind (it smears a jump over fewer cells and has a smaller error where the solution is "
+                            "smooth); a Van Leer that falls back to upwind gives 1"))
     return checks
 
 

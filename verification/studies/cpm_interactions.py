@@ -78,7 +78,7 @@ def interaction_study(ctx: StudyContext) -> StudyResult:
             checks.append(Check(name, f"{case_name}: CPM shock states and speeds vs exact (max over N)", worst,
                                 0.0, 1e-12, EXACT_WHY))
             checks.append(shock_check(name, frame, case_name, 1.0))
-        checks += fv_order_checks(name, case_name, orders, "jumps")
+        checks += fv_order_checks(name, case_name, orders, "jumps", frame=frame)
         c, text = fewer_particles_checks(name, frame, case_name)
         checks += c
         md.append(text)

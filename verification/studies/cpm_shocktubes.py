@@ -98,7 +98,7 @@ def shock_tube_study(ctx: StudyContext) -> StudyResult:
         bound = SPLIT_ROUND_OFF * (1.0 + max(abs(x) for x in states))
         checks.append(Check(name, f"{tube}: CPM max L1 over N (split jump)", float(cpm.L1.max()), 0.0, bound,
                             SPLIT_WHY))
-        checks += fv_order_checks(name, tube, orders, "jumps")
+        checks += fv_order_checks(name, tube, orders, "jumps", frame=frame)
         c, text = fewer_particles_checks(name, frame, tube)
         checks += c
         if any(s is not None for s in isothermal_riemann(*states, 0.5).shock_speeds):
@@ -211,7 +211,7 @@ def _hump_section(ctx: StudyContext, name: str, checks: list[Check], runs: list)
                         "w- stays 0 and the w+ particles move on the exact straight characteristics, so the "
                         "only error is the linear interpolation of the smooth w+ between particles (and the "
                         "midpoint additions, which freeze an O(h^2) interpolation error): order 2"))
-    checks += fv_order_checks(name, "hump before breaking", orders, "smooth")
+    checks += fv_order_checks(name, "hump before breaking", orders, "smooth", frame=frame)
     cells = 12_800 if ctx.full else 6400
     reference = hump_reference(cells, HUMP_LAST_TIME)
     coarse = hump_reference(cells // 2, HUMP_LAST_TIME)

@@ -160,7 +160,7 @@ def reservoir_study(ctx: StudyContext) -> StudyResult:
         checks.append(Check(name, f"{case}: CPM observed order", orders["cpm"], 1.6, 2.4,
                             "second order: linear interpolation, Heun paths and the trapezoidal source"))
         if case == "forced":
-            checks += fv_order_checks(name, "forced", orders, "smooth")
+            checks += fv_order_checks(name, "forced", orders, "smooth", frame=frame)
         else:
             md.append("The FV schemes reproduce the linear steady state exactly (their error is the decayed "
                       "transient), so no FV order is fitted; CPM re-interpolates the profile at the walls "

@@ -281,7 +281,10 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
         checks.append(Check("step_sweep", f"{column.split(' x1')[0]}: least rise of x1/S between consecutive Re, "
                             f"n_h {n}", rise, 0.0, math.inf,
                             "x1 grows with Re throughout the laminar 2-D regime (Armaly's points rise monotonically "
-                            "over 100..400): a fall between two Re means the wrong physics"))
+                            "over 100..400): a fall between two Re means the wrong physics"
+                            + ("; shown, not judged: the steady flow's property, and some MPPM runs end before "
+                               "the steady state" if unsteady else ""),
+                            kind=Kind.OBSERVATION if unsteady else Kind.CHECK))
     res, x1, _ = armaly()
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     ax.plot(res, x1, "ko", label="Armaly et al. (1983), digitised")
