@@ -59,7 +59,7 @@ def mutants(session: nox.Session) -> None:
     """Mutation test of the harness: each catalogued solver defect is applied to a temporary copy of the
     tree, where the quick verify must fail; writes reports/mutants.md (``-- --list``, ``-- --mutant NAME``)."""
     session.install("-e", ".")
-    session.run("python", "-m", "verification.mutants", *session.posargs, env=_environment())
+    session.run("python", "-m", "partflow.verification.mutants", *session.posargs, env=_environment())
 
 
 @nox.session(python=PYTHON)

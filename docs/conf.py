@@ -89,7 +89,7 @@ def equations_as_literal_blocks(app, what, name, obj, options, lines: list[str])
 
 
 def _studies_block() -> str:
-    from verification import runner
+    from partflow.verification import runner
 
     runner.load_studies()
     lines = []

@@ -4,17 +4,19 @@ A study is a function ``study(ctx: StudyContext) -> StudyResult`` registered wit
 :func:`register`. It computes its tables with partflow's public API only, saves PNGs under
 ``ctx.figure_dir``, and returns Markdown plus a list of :class:`Check` (observed value,
 expected band, PASS/FAIL, and the reason for the band; or an observation with the reason it
-cannot be a check). The runner (``verification.runner``) groups sections by report file, writes
+cannot be a check). The runner (``partflow.verification.runner``) groups sections by report file, writes
 ``reports/<report>.md`` and ``reports/index.md``, and exits non-zero when any check or target
 fails, or when a study returns no check at all.
 """
 
 from __future__ import annotations
 
+import io
 import math
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from enum import StrEnum
+from importlib import resources
 from pathlib import Path
 from typing import TypeVar
 
@@ -22,7 +24,8 @@ import pandas as pd
 
 T = TypeVar("T")
 
-REFERENCE_DIR = Path(__file__).resolve().parent.parent / "reference_data"
+#: The package whose data files are the reference tables (the checkout's ``reference_data/``).
+REFERENCE_PACKAGE = "partflow.reference_data"
 
 
 class Kind(StrEnum):
@@ -166,11 +169,11 @@ def register(name: str, report: str) -> Callable[[StudyFunction], StudyFunction]
 
 
 def read_reference(filename: str) -> tuple[pd.DataFrame, list[str]]:
-    """Read ``reference_data/<filename>``; return the table and its ``#`` comment header lines."""
-    path = REFERENCE_DIR / filename
-    with path.open(encoding="utf-8") as handle:
-        header = [line.rstrip("\n") for line in handle if line.startswith("#")]
-    return pd.read_csv(path, comment="#"), header
+    """Read ``reference_data/<filename>`` (package data of :data:`REFERENCE_PACKAGE`, read through
+    ``importlib.resources``, so a wheel reads its own copy); return the table and its ``#`` comment header lines."""
+    text = resources.files(REFERENCE_PACKAGE).joinpath(filename).read_text(encoding="utf-8")
+    header = [line for line in text.splitlines() if line.startswith("#")]
+    return pd.read_csv(io.StringIO(text), comment="#"), header
 
 
 def markdown_table(frame: pd.DataFrame, float_format: str = "{:.4e}") -> str:

@@ -1,4 +1,4 @@
-"""The mutation test's catalogue (:mod:`verification.mutants`): plausible solver defects, each one exact
+"""The mutation test's catalogue (:mod:`partflow.verification.mutants`): plausible solver defects, each one exact
 snippet of the current source and its replacement, with the studies that should catch it first."""
 
 from __future__ import annotations

@@ -24,10 +24,10 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-import verification.studies
+import partflow.verification.studies
 from partflow import provenance, store
 from partflow.cli_common import print_error
-from verification.framework import STUDIES, Check, Kind, StudyContext, StudyResult
+from partflow.verification.framework import STUDIES, Check, Kind, StudyContext, StudyResult
 
 REPORT_TITLES = {
     "operators": "Particle operators: PS versus SD",
@@ -40,15 +40,15 @@ PACKAGES = ("partflow", "numpy", "scipy", "numba", "pandas", "matplotlib")
 
 
 def load_studies() -> list[str]:
-    """Import every module of ``verification.studies``; return import failures as messages."""
+    """Import every module of ``partflow.verification.studies``; return import failures as messages."""
     failures = []
-    for module in pkgutil.iter_modules(verification.studies.__path__):
+    for module in pkgutil.iter_modules(partflow.verification.studies.__path__):
         if module.name == "common":
             continue
         try:
-            importlib.import_module(f"verification.studies.{module.name}")
+            importlib.import_module(f"partflow.verification.studies.{module.name}")
         except Exception:  # noqa: BLE001 - an unimportable study is reported as a failed check
-            failures.append(f"verification.studies.{module.name}: {traceback.format_exc(limit=3)}")
+            failures.append(f"partflow.verification.studies.{module.name}: {traceback.format_exc(limit=3)}")
     return failures
 
 

@@ -60,9 +60,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command in ("verify", "studies"):
         try:
-            from verification import runner
-        except ModuleNotFoundError:
-            parser.error("the verification harness is not installed; install partflow from its source tree")
+            from partflow.verification import runner
+        except ModuleNotFoundError as error:
+            parser.error(f"the verification harness cannot be imported: module {error.name} is missing; "
+                         "reinstall partflow")
         if args.command == "studies":
             runner.load_studies()
             for name, (report, function) in sorted(runner.STUDIES.items()):

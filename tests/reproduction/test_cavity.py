@@ -8,7 +8,7 @@ from partflow.mppm.cavity import CavityCase, setup
 from partflow.mppm.controller import run
 from partflow.mppm.diagnostics import face_velocity_at
 from partflow.mppm.solver import Settings
-from verification.framework import read_reference
+from partflow.verification.framework import read_reference
 
 pytestmark = pytest.mark.reproduction
 

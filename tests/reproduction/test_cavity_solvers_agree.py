@@ -6,7 +6,7 @@ import pytest
 from partflow.fv.cavity import solve_cavity_fv
 from partflow.fv.steady_cavity import continue_in_reynolds
 from partflow.mppm.diagnostics import face_velocity_at
-from verification.studies.cavity_reference import extrapolate
+from partflow.verification.studies.cavity_reference import extrapolate
 
 pytestmark = pytest.mark.reproduction
 

@@ -7,7 +7,7 @@ the bands the seed's tables show: SD gradient 2, SD Laplacian 1, PS Laplacian -1
 import numpy as np
 import pytest
 
-from verification.studies.operators import operator_errors
+from partflow.verification.studies.operators import operator_errors
 
 LEVELS = (32, 64, 128)
 

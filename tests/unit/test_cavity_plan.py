@@ -5,9 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from verification.framework import StudyContext
-from verification.studies.cavity import STEADY_DRIFT, _steady_check
-from verification.studies.cavity_common import FULL_END_TIMES, PS_FULL_LARGEST, mppm_plan, steady_drift
+from partflow.verification.framework import StudyContext
+from partflow.verification.studies.cavity import STEADY_DRIFT, _steady_check
+from partflow.verification.studies.cavity_common import FULL_END_TIMES, PS_FULL_LARGEST, mppm_plan, steady_drift
 
 
 def test_quick_plan_runs_both_methods_on_one_mesh(monkeypatch):

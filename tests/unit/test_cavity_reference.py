@@ -4,10 +4,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from verification.framework import Kind
-from verification.studies.cavity import mppm_checks
-from verification.studies.cavity_common import CavityPlan
-from verification.studies.cavity_reference import (
+from partflow.verification.framework import Kind
+from partflow.verification.studies.cavity import mppm_checks
+from partflow.verification.studies.cavity_common import CavityPlan
+from partflow.verification.studies.cavity_reference import (
     UNPROVEN_SAFETY,
     Reference,
     excess_over_band,
@@ -93,7 +93,7 @@ def test_ps_is_judged_only_on_the_meshes_it_runs():
 
 
 def test_density_checks_fail_when_ps_beats_sd():
-    from verification.studies.cavity_cloud import density_checks
+    from partflow.verification.studies.cavity_cloud import density_checks
 
     frame = pd.DataFrame({"method": ["PS", "SD", "PS", "SD"], "particles per cell": [1, 1, 4, 4],
                           "max|f-ref|": [0.04, 0.02, 0.01, 0.02]})

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from partflow.cli import main
-from verification import framework, runner
+from partflow.verification import framework, runner
 
 
 def test_verify_one_study_writes_reports(tmp_path, capsys):

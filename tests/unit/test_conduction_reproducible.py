@@ -3,7 +3,7 @@ draws random sign vectors from NumPy's global generator for its norm estimates).
 
 import numpy as np
 
-from verification.studies.conduction import _semi_discrete
+from partflow.verification.studies.conduction import _semi_discrete
 
 
 def test_semi_discrete_solution_repeats_and_leaves_the_global_generator_alone():

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from verification import mutants
-from verification.mutants import CATALOGUE, KILLED, STALE, SURVIVED, Mutant, Outcome
+from partflow.verification import mutants
+from partflow.verification.mutants import CATALOGUE, KILLED, STALE, SURVIVED, Mutant, Outcome
 
 #: A fake study: imports the copy's ``fakepkg.solver`` and records one check, value() in [0.9, 1.1];
 #: exits 1 when it fails, like ``partflow verify``.
@@ -65,8 +65,8 @@ def test_catalogue_snippets_occur_exactly_once_in_the_tree() -> None:
 
 
 def test_catalogue_first_studies_are_registered() -> None:
-    from verification.framework import STUDIES
-    from verification.runner import load_studies
+    from partflow.verification.framework import STUDIES
+    from partflow.verification.runner import load_studies
 
     load_studies()
     for mutant in CATALOGUE:

@@ -7,8 +7,8 @@ import pytest
 from scipy import stats
 
 from partflow.mppm.solver import State
-from verification.studies.step_common import run_threads
-from verification.studies.step_ensemble import _mean_and_error, _welch_half_width
+from partflow.verification.studies.step_common import run_threads
+from partflow.verification.studies.step_ensemble import _mean_and_error, _welch_half_width
 
 
 def test_welch_half_width_matches_scipy_for_equal_means():

@@ -22,10 +22,10 @@ from partflow.mppm.step import (
     setup,
     zero_gradient_outflow,
 )
-from verification.studies.step import _accuracy_checks, armaly_slope_band
-from verification.studies.step_common import armaly_at, armaly_kind
-from verification.studies.step_ensemble import CONFIDENCE, _prediction_half_width
-from verification.studies.step_measures import (
+from partflow.verification.studies.step import _accuracy_checks, armaly_slope_band
+from partflow.verification.studies.step_common import armaly_at, armaly_kind
+from partflow.verification.studies.step_ensemble import CONFIDENCE, _prediction_half_width
+from partflow.verification.studies.step_measures import (
     FVConvergence,
     divergence_check,
     fv_mass_balance_check,
@@ -168,7 +168,7 @@ def test_accuracy_checks_fail_for_ps_in_place_of_sd_and_for_a_wrong_x1():
 
 
 def test_armaly_is_judged_only_on_a_steady_run():
-    from verification.framework import Kind
+    from partflow.verification.framework import Kind
 
     assert armaly_kind(True, "") == (Kind.TARGET, "")
     kind, note = armaly_kind(True, "the FV reference on n_h = 34 is not steady at t = 100")

@@ -12,7 +12,7 @@ from partflow.io import load_checkpoint, save_checkpoint
 from partflow.mppm.cavity import CavityCase, run_case
 from partflow.mppm.controller import load_state, save_state
 from partflow.mppm.solver import Settings
-from verification.studies.common import MAC_SCALARS, cached_mac_run
+from partflow.verification.studies.common import MAC_SCALARS, cached_mac_run
 
 
 def test_import_closure_follows_imports_and_not_whole_packages():

@@ -1,4 +1,4 @@
-"""Verification studies; each module registers its studies with ``verification.framework.register``."""
+"""Verification studies; each module registers its studies with ``partflow.verification.framework.register``."""
 
 import matplotlib
 

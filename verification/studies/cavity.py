@@ -2,8 +2,8 @@
 
 Studies: ``cavity_fv`` (the time-marching finite-volume solver) and ``cavity_mppm`` (MPPM with PS
 and SD, mesh refinement), each judged against the extrapolated steady reference of
-``cavity_reference`` (:mod:`verification.studies.cavity_reference`) with its GCI band, and shown
-beside Ghia et al. (1982). The particle-cloud studies are in :mod:`verification.studies.cavity_cloud`.
+``cavity_reference`` (:mod:`partflow.verification.studies.cavity_reference`) with its GCI band, and shown
+beside Ghia et al. (1982). The particle-cloud studies are in :mod:`partflow.verification.studies.cavity_cloud`.
 
 Ghia points: the wall points (coordinate 0 or 1) are boundary conditions and are left out of the
 deviations; entries of ``ghia1982_flagged_entries.csv`` whose issue says "exclude" or "probably
@@ -26,7 +26,7 @@ from partflow.convergence import observed_order  # noqa: E402
 from partflow.fv.cavity import FVCavityResult  # noqa: E402
 from partflow.mppm.diagnostics import primary_vortex, stream_function  # noqa: E402
 from partflow.mppm.solver import State, Stepper  # noqa: E402
-from verification.framework import (  # noqa: E402
+from partflow.verification.framework import (  # noqa: E402
     Check,
     Kind,
     StudyContext,
@@ -36,8 +36,8 @@ from verification.framework import (  # noqa: E402
     register,
     target_kind,
 )
-from verification.studies.cavity_cloud import sd_better_check  # noqa: E402
-from verification.studies.cavity_common import (  # noqa: E402
+from partflow.verification.studies.cavity_cloud import sd_better_check  # noqa: E402
+from partflow.verification.studies.cavity_common import (  # noqa: E402
     FV_TOLERANCE,
     REYNOLDS,
     SAMPLING_NOTE,
@@ -64,7 +64,7 @@ from verification.studies.cavity_common import (  # noqa: E402
     run_root,
     steady_drift,
 )
-from verification.studies.cavity_reference import (  # noqa: E402
+from partflow.verification.studies.cavity_reference import (  # noqa: E402
     ORDER_BAND,
     UNPROVEN_SAFETY,
     Reference,
@@ -72,7 +72,7 @@ from verification.studies.cavity_reference import (  # noqa: E402
     own_error,
     reference_at,
 )
-from verification.studies.common import plot_history, provenance_note  # noqa: E402
+from partflow.verification.studies.common import plot_history, provenance_note  # noqa: E402
 
 #: Issue 3's target for MPPM with SD on the 128^2 pressure mesh (max deviation at Ghia's points).
 SD_TARGET = 0.03

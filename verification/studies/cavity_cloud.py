@@ -3,7 +3,7 @@
 "weird consequences" of PS) and ``cavity_cpu_time`` (the seed's CPU-time table; in ``reports/cavity.md``
 because ``reports/benchmarks.md`` is written by ``nox -s benchmarks`` from pytest-benchmark JSON).
 
-Set-up and Ghia's points as in :mod:`verification.studies.cavity`.
+Set-up and Ghia's points as in :mod:`partflow.verification.studies.cavity`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import scipy.linalg
 from scipy.spatial import cKDTree
 
 from partflow.mppm.solver import State, Stepper
-from verification.framework import (
+from partflow.verification.framework import (
     Check,
     StudyContext,
     StudyResult,
@@ -27,7 +27,7 @@ from verification.framework import (
     read_reference,
     register,
 )
-from verification.studies.cavity_common import (
+from partflow.verification.studies.cavity_common import (
     SETUP_MPPM,
     centreline_points,
     ghia_samples,
@@ -37,7 +37,7 @@ from verification.studies.cavity_common import (
     mppm_velocity,
     run_root,
 )
-from verification.studies.cavity_reference import reference_at
+from partflow.verification.studies.cavity_reference import reference_at
 
 
 def spectrum_row(stepper: Stepper, state: State) -> dict[str, float]:

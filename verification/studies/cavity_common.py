@@ -1,6 +1,6 @@
 """Shared pieces of the cavity studies: Ghia data, run drivers, sampling and plots.
 
-See ``verification.studies.cavity`` for the studies and their set-up.
+See ``partflow.verification.studies.cavity`` for the studies and their set-up.
 """
 
 from __future__ import annotations
@@ -26,11 +26,11 @@ from partflow.mppm.diagnostics import (  # noqa: E402
     stream_function,
 )
 from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
-from verification.framework import (  # noqa: E402
+from partflow.verification.framework import (  # noqa: E402
     StudyContext,
     read_reference,
 )
-from verification.studies.common import cached_mac_run, run_or_last_checkpoint, save_figure  # noqa: E402
+from partflow.verification.studies.common import cached_mac_run, run_or_last_checkpoint, save_figure  # noqa: E402
 
 REYNOLDS = (100, 400, 1000)
 FV_TOLERANCE = 1e-6

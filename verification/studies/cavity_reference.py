@@ -37,9 +37,9 @@ from partflow.fv.steady_cavity import (  # noqa: E402
     prolong,
     solve_steady_cavity,
 )
-from verification.framework import Check, StudyContext, StudyResult, markdown_table, observation, register  # noqa: E402
-from verification.studies.cavity_common import GhiaProfile, ghia, marks_note, run_root  # noqa: E402
-from verification.studies.common import save_figure, stored_result  # noqa: E402
+from partflow.verification.framework import Check, StudyContext, StudyResult, markdown_table, observation, register  # noqa: E402
+from partflow.verification.studies.cavity_common import GhiaProfile, ghia, marks_note, run_root  # noqa: E402
+from partflow.verification.studies.common import save_figure, stored_result  # noqa: E402
 
 #: The scalars of a stored steady solution, and the modules that compute it.
 STEADY_SCALARS = ("n", "reynolds", "lid_speed_at_centre", "residual", "newton_steps", "seconds")
@@ -82,7 +82,7 @@ def _compute(root: str, n: int, re: int) -> SteadyCavityResult:
 @functools.cache
 def steady_solution(root: str, n: int, re: int) -> SteadyCavityResult:
     """The steady reference on ``n x n`` cells at ``Re = re``, kept in ``root/steady_*.npz`` under its
-    provenance key (:func:`verification.studies.common.stored_result`: recomputed when other code or
+    provenance key (:func:`partflow.verification.studies.common.stored_result`: recomputed when other code or
     settings made it)."""
     path = Path(root) / f"steady_re{re}_n{n}_tol{NEWTON_TOLERANCE:g}.npz"
 
@@ -140,7 +140,7 @@ def _samples(result: SteadyCavityResult, u_at: np.ndarray, v_at: np.ndarray) -> 
 
 def reference_at(ctx: StudyContext, re: int, *, grid: bool = False) -> Reference:
     """The reference at Ghia's kept points of ``Re = re`` (u on x = 0.5, then v on y = 0.5, the order
-    of :func:`verification.studies.cavity_common.ghia_samples`): at the printed coordinates, where the
+    of :func:`partflow.verification.studies.cavity_common.ghia_samples`): at the printed coordinates, where the
     studies sample MPPM and FV, or with ``grid`` at the exact nodes of Ghia's 129-point grid."""
     _, meshes = ladder(ctx)
     u_g, v_g = ghia(re)

@@ -24,7 +24,7 @@ from scipy.sparse.linalg import expm_multiply
 from partflow.arrangements import perturbed_lattice
 from partflow.convergence import observed_order
 from partflow.operators import Box, build_operators
-from verification.framework import (
+from partflow.verification.framework import (
     Check,
     StudyContext,
     StudyResult,
@@ -33,7 +33,7 @@ from verification.framework import (
     read_reference,
     register,
 )
-from verification.studies.common import (
+from partflow.verification.studies.common import (
     fitted_orders,
     loglog_plot,
     pairwise_order_row,

@@ -12,8 +12,8 @@ import numpy as np  # noqa: E402
 
 from partflow.cpm.cases import SCALAR_CASES, run_scalar_case, sine_mass_drift  # noqa: E402
 from partflow.exact import burgers_sine  # noqa: E402
-from verification.framework import Check, StudyContext, StudyResult, checks_table, register  # noqa: E402
-from verification.studies.cpm_common import (  # noqa: E402
+from partflow.verification.framework import Check, StudyContext, StudyResult, checks_table, register  # noqa: E402
+from partflow.verification.studies.cpm_common import (  # noqa: E402
     FV_NOTE,
     case_section,
     fewer_particles_checks,

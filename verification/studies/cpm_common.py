@@ -1,7 +1,7 @@
 """Shared pieces of the CPM studies: sweeps, fitted orders, the issue's particle/CPU targets, shock
 position checks and one report section per case (table, orders, L1 plot, profiles, x-t plot).
 
-The studies are in ``verification.studies.cpm`` (scalar laws), ``cpm_shocktubes``, ``cpm_water_hammer``
+The studies are in ``partflow.verification.studies.cpm`` (scalar laws), ``cpm_shocktubes``, ``cpm_water_hammer``
 and ``cpm_interactions``; this module registers none.
 """
 
@@ -18,7 +18,7 @@ import pandas as pd  # noqa: E402
 from partflow.convergence import observed_order  # noqa: E402
 from partflow.cpm.cases import sweep  # noqa: E402
 from partflow.cpm.plotting import plot_convergence, plot_profiles, plot_trajectory  # noqa: E402
-from verification.framework import Check, Kind, StudyContext, markdown_table  # noqa: E402
+from partflow.verification.framework import Check, Kind, StudyContext, markdown_table  # noqa: E402
 
 FV_NOTE = ("FV: N uniform cells, CFL 0.8, Godunov (Burgers) / Roe (systems) upwind flux; UD with forward "
            "Euler, Van Leer = MUSCL on the primitive variables with the Van Leer limiter and SSP-RK2.")

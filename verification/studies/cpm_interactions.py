@@ -12,8 +12,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from partflow.cpm.interaction_cases import INTERACTION_CASES, run_interaction  # noqa: E402
-from verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register  # noqa: E402
-from verification.studies.cpm_common import (  # noqa: E402
+from partflow.verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register  # noqa: E402
+from partflow.verification.studies.cpm_common import (  # noqa: E402
     FV_NOTE,
     case_section,
     fewer_particles_checks,

@@ -26,7 +26,7 @@ from partflow.cpm.smooth_cases import HUMP, HUMP_LAST_TIME, hump_breaking, hump_
 from partflow.cpm.system_cases import SHOCK_TUBES, ramp_table, run_shock_tube  # noqa: E402
 from partflow.exact import isothermal_riemann  # noqa: E402
 from partflow.exact.independent import isothermal_riemann_by_velocity  # noqa: E402
-from verification.framework import (  # noqa: E402
+from partflow.verification.framework import (  # noqa: E402
     Check,
     Kind,
     StudyContext,
@@ -36,7 +36,7 @@ from verification.framework import (  # noqa: E402
     observation,
     register,
 )
-from verification.studies.cpm_common import (  # noqa: E402
+from partflow.verification.studies.cpm_common import (  # noqa: E402
     FV_NOTE,
     case_section,
     fewer_particles_checks,

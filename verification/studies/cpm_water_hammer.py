@@ -14,8 +14,8 @@ import pandas as pd  # noqa: E402
 
 from partflow.cpm.plotting import plot_head_history, plot_trajectory  # noqa: E402
 from partflow.cpm.water_hammer_cases import run_forced, run_startup, run_valve, valve_table  # noqa: E402
-from verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register  # noqa: E402
-from verification.studies.cpm_common import (  # noqa: E402
+from partflow.verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register  # noqa: E402
+from partflow.verification.studies.cpm_common import (  # noqa: E402
     FV_NOTE,
     case_section,
     fv_order_checks,

@@ -22,8 +22,8 @@ import pandas as pd
 from scipy.spatial import cKDTree
 
 from partflow.mppm.interpolation import pressure_gradient_at
-from verification.framework import Check, StudyContext, StudyResult, markdown_table, register
-from verification.studies.cavity_common import SETUP_MPPM, mppm_plan, mppm_run, run_root
+from partflow.verification.framework import Check, StudyContext, StudyResult, markdown_table, register
+from partflow.verification.studies.cavity_common import SETUP_MPPM, mppm_plan, mppm_run, run_root
 
 #: A back-projected position "lands on" an old one within this many particle spacings: round-off of
 #: ``r + dt u`` and its inverse is ~1e-16, the position correction is dt^2 |grad p| ~ 1e-4 h_p.

@@ -17,7 +17,7 @@ import pandas as pd
 from partflow.arrangements import perturbed_lattice
 from partflow.convergence import observed_order
 from partflow.operators import Box, build_operators
-from verification.framework import (
+from partflow.verification.framework import (
     Check,
     StudyContext,
     StudyResult,
@@ -26,7 +26,7 @@ from verification.framework import (
     read_reference,
     register,
 )
-from verification.studies.common import (
+from partflow.verification.studies.common import (
     fitted_orders,
     loglog_plot,
     pairwise_order_row,

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from partflow.operators import Box, build_operators
-from verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register
+from partflow.verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register
 
 RE = 1.5
 DELTAS = np.round(np.linspace(0.05, 0.95, 19), 4)

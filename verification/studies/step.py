@@ -1,6 +1,6 @@
 """Backward-facing step (seed slides "Backward facing step flow") against Armaly et al. (1983).
 
-Studies (``step_fv``, the finite-volume reference with its GCI, is in ``verification.studies.step_fv``):
+Studies (``step_fv``, the finite-volume reference with its GCI, is in ``partflow.verification.studies.step_fv``):
 ``step_mppm`` (MPPM with SD and PS: reattachment, particle count, streamlines, the CPU time of the
 diffusion operator beside the seed's table) and ``step_sweep`` (x1/S over Re = 100..400 against
 Armaly's points).
@@ -20,7 +20,7 @@ import platform
 import numpy as np
 import pandas as pd
 
-from verification.framework import (
+from partflow.verification.framework import (
     QUICK_NOTE,
     Check,
     Kind,
@@ -31,8 +31,8 @@ from verification.framework import (
     register,
     target_kind,
 )
-from verification.studies.common import plot_history, provenance_note, save_figure
-from verification.studies.step_common import (
+from partflow.verification.studies.common import plot_history, provenance_note, save_figure
+from partflow.verification.studies.step_common import (
     BAND,
     FV_FULL_MESHES,
     FV_QUICK_MESHES,
@@ -60,7 +60,7 @@ from verification.studies.step_common import (
     run_root,
     whole_run_rate,
 )
-from verification.studies.step_measures import fv_convergence, mppm_measures
+from partflow.verification.studies.step_measures import fv_convergence, mppm_measures
 
 MPPM_SWEEP = (100, 200, 300, 389)
 #: Re -> {n_h: methods}. Full size: n_h 34 (25 min to t = 100) at Re 389 only, to fit the full verify in 2 h.

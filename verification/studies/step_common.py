@@ -1,6 +1,6 @@
 """Shared pieces of the backward-facing-step studies: Armaly's data, run drivers and plots.
 
-See ``verification.studies.step`` for the studies and their set-up.
+See ``partflow.verification.studies.step`` for the studies and their set-up.
 """
 
 from __future__ import annotations
@@ -30,8 +30,8 @@ from partflow.mppm.step import (  # noqa: E402
     separation_lengths,
     setup,
 )
-from verification.framework import QUICK_NOTE, Check, Kind, StudyContext, read_reference, target_kind  # noqa: E402
-from verification.studies.common import cached_mac_run, run_or_last_checkpoint, save_figure  # noqa: E402
+from partflow.verification.framework import QUICK_NOTE, Check, Kind, StudyContext, read_reference, target_kind  # noqa: E402
+from partflow.verification.studies.common import cached_mac_run, run_or_last_checkpoint, save_figure  # noqa: E402
 
 UPSTREAM = 2.0
 DOWNSTREAM = 20.0

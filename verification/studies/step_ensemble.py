@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from verification.framework import (
+from partflow.verification.framework import (
     QUICK_NOTE,
     Check,
     StudyContext,
@@ -33,8 +33,8 @@ from verification.framework import (
     register,
     target_kind,
 )
-from verification.studies.common import plot_history, provenance_note
-from verification.studies.step_common import (
+from partflow.verification.studies.common import plot_history, provenance_note
+from partflow.verification.studies.step_common import (
     BAND,
     ENSEMBLE_JITTER,
     MESH_CHANGE,
@@ -57,7 +57,7 @@ from verification.studies.step_common import (
     run_threads,
     whole_run_rate,
 )
-from verification.studies.step_measures import mppm_measures
+from partflow.verification.studies.step_measures import mppm_measures
 
 #: Full size: 6 members on n_h = 17 only, to the seed's t = 100. Three more on n_h = 34 would take 25 min each and
 #: do not fit ``nox -s verify -- --full`` in 2 h; the mesh change n_h 17 -> 34 is judged in ``step_mppm`` on the

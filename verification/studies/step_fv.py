@@ -11,7 +11,7 @@ from __future__ import annotations
 import pandas as pd
 
 from partflow.mppm.step import ARMALY_STEP_RATIO
-from verification.framework import (
+from partflow.verification.framework import (
     QUICK_NOTE,
     Check,
     StudyContext,
@@ -21,7 +21,7 @@ from verification.framework import (
     register,
     target_kind,
 )
-from verification.studies.step_common import (
+from partflow.verification.studies.step_common import (
     BAND,
     DOWNSTREAM,
     FV_FULL_END,
@@ -40,7 +40,12 @@ from verification.studies.step_common import (
     relative_change,
     run_root,
 )
-from verification.studies.step_measures import divergence_check, fv_convergence, fv_mass_balance_check, order_check
+from partflow.verification.studies.step_measures import (
+    divergence_check,
+    fv_convergence,
+    fv_mass_balance_check,
+    order_check,
+)
 
 OUTLET_CHANGE = 0.01
 ARMALY_WHY = ("Armaly's header states no measurement uncertainty (the points are a third-party digitisation of a "

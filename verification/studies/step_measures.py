@@ -1,6 +1,6 @@
 """Measured checks of the backward-facing-step runs (quantities the code does not impose) and the
 grid convergence of the FV reattachment length (Celik et al. 2008), for the studies in
-``verification.studies.step`` and ``verification.studies.step_fv``.
+``partflow.verification.studies.step`` and ``partflow.verification.studies.step_fv``.
 
 Each band is set from theory or from a stated criterion before the run; the reason is the check's ``why``.
 """
@@ -18,8 +18,8 @@ from partflow.fv.step import FVStepResult
 from partflow.mppm.diagnostics import region_density, reversed_flow_cells
 from partflow.mppm.solver import State, Stepper
 from partflow.mppm.step import StepCase, interpolated_faces, outflow_rescaling_factor, particle_count_balance
-from verification.framework import Check, observation
-from verification.studies.step_common import PARTICLES, fv_run, geometry
+from partflow.verification.framework import Check, observation
+from partflow.verification.studies.step_common import PARTICLES, fv_run, geometry
 
 #: Moffatt's (1964) leading exponent of Stokes flow in the re-entrant 270-degree corner of the step
 #: (velocity ~ r^lambda): the corner singularity pollutes the whole solution at the rate h^(2 lambda).
