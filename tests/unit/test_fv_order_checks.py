@@ -4,7 +4,7 @@ upwind fails, a missing method is an error, not a skipped check."""
 import pandas as pd
 import pytest
 
-from verification.studies.cpm_common import fv_order_checks
+from partflow.verification.studies.cpm_common import fv_order_checks
 
 
 def _frame(vanleer_factor: float) -> pd.DataFrame:
