@@ -23,7 +23,13 @@ import pandas as pd
 from partflow.cpm.norms import piecewise_l1
 from partflow.cpm.scalar import BURGERS, ScalarCPM, ScalarLaw, Trajectory, linear_advection, sample_particles
 from partflow.cpm.system_cpm import SystemTrajectory
-from partflow.exact.burgers import burgers_linear_profile, burgers_riemann, burgers_sine
+from partflow.exact.burgers import (
+    burgers_linear_profile,
+    burgers_merging_shocks,
+    burgers_merging_shocks_positions,
+    burgers_riemann,
+    burgers_sine,
+)
 from partflow.fv.hyperbolic1d import ScalarFVLaw, solve_fv
 from partflow.validation import check_choice, check_integer
 
@@ -74,6 +80,10 @@ def _pulse(x: np.ndarray) -> np.ndarray:
     return np.where((y > 0.25) & (y < 0.5), 1.0, 0.0) + np.exp(-200.0 * (y - 0.75) ** 2)
 
 
+#: states and jump positions of the ``merge`` case: two shocks that meet at t = 0.4371
+MERGE_STATES = (2.0, 1.6, 0.0)
+MERGE_JUMPS = (0.0, 0.4371)
+
 SCALAR_CASES: dict[str, ScalarCase] = {
     "advection": ScalarCase(
         "advection", linear_advection(1.0), 0.0, 1.0, 1.25, _pulse,
@@ -92,6 +102,16 @@ SCALAR_CASES: dict[str, ScalarCase] = {
         inflow_left=1.0, exact_shocks=lambda t: [-0.5 + 0.75 * t],
         description="Burgers, u0 = 1 (x < -0.5), 0.5 (x > -0.5) on [-1, 1], t = 0.5, exact shock at "
                     "-0.5 + 0.75 t; inflow u = 1 at x = -1, outflow at x = 1; FV transmissive ghosts."),
+    "merge": ScalarCase(
+        "merge", BURGERS, -1.0, 2.0, 1.0, lambda x: np.where(x < 0.0, 2.0, np.where(x < MERGE_JUMPS[1], 1.6, 0.0)),
+        lambda x, t: burgers_merging_shocks(x, t, states=MERGE_STATES, jumps=MERGE_JUMPS), jumps=MERGE_JUMPS,
+        inflow_left=2.0, exact_shocks=lambda t: burgers_merging_shocks_positions(t, states=MERGE_STATES,
+                                                                                 jumps=MERGE_JUMPS),
+        description="Burgers, u0 = 2 | 1.6 | 0 with jumps at x = 0 and 0.4371 on [-1, 2], t = 1: shocks of "
+                    "speeds 1.8 and 0.8 meet at t = 0.4371, x = 0.78678 and go on as one shock of speed 1, at "
+                    "x = 1.34968 at t = 1 (exact solution from the Rankine-Hugoniot speeds); inflow u = 2 at "
+                    "x = -1, outflow at x = 2; FV transmissive ghosts. The middle state 1.6 makes the mean of "
+                    "the two speeds (1.3) differ from the merged speed."),
     "sine": ScalarCase(
         "sine", BURGERS, 0.0, 1.0, 0.3, lambda x: np.sin(2.0 * math.pi * x), burgers_sine, periodic=True,
         exact_shocks=lambda t: [0.5] if t > 1.0 / (2.0 * math.pi) else [],
@@ -130,8 +150,11 @@ def run_scalar_case(name: str, method: str, size: int, *, samples: int = 20_000,
     """Run scalar case ``name`` with ``size`` initial particles (CPM) or cells (UD, Van Leer).
 
     CPM set-up: uniform particles, ``add_spacing = 2 L/size``, ``merge_spacing = add_spacing/10``,
-    ``merge_jump = 1 %`` of the data range, ``dt_max = add_spacing/(2 max|f'|)`` and steps cut at
-    every collision of neighbours. FV: CFL 0.8. ``record > 0`` keeps that many trajectory frames.
+    ``merge_jump = 1 %`` of the data range, ``dt_max = add_spacing/(2 max|f'|)`` and steps cut where
+    two regular neighbours meet (a shock forms) and where two adjacent shocks meet (they merge);
+    a shock meeting a regular particle does not cut the step (it absorbs it). FV: CFL 0.8.
+    CPM's ``extra`` carries ``mass_change``, ``int u(t_end) - int u(0)`` over the domain.
+    ``record > 0`` keeps that many trajectory frames.
     """
     case = SCALAR_CASES[check_choice("case", name, tuple(SCALAR_CASES))]
     method = check_choice("method", method, METHODS)
@@ -147,6 +170,7 @@ def run_scalar_case(name: str, method: str, size: int, *, samples: int = 20_000,
         solver = ScalarCPM(case.law, x, u, x_left=case.x_left, x_right=case.x_right,
                            add_spacing=2.0 * spacing, shocks=shocks, inflow_left=case.inflow_left,
                            boundary="periodic" if case.periodic else "open")
+        mass_start = solver.integral()
         trajectory = Trajectory() if record else None
         solver.run(np.linspace(0.0, case.t_end, record + 1)[1:] if record else [case.t_end], trajectory)
         cpu = time.perf_counter() - start
@@ -161,7 +185,8 @@ def run_scalar_case(name: str, method: str, size: int, *, samples: int = 20_000,
         # (u_L - u_R)/(|u_L| + |u_R|) for Burgers; the kernel moves shocks at sigma = (u_L + u_R)/2
         margins = [(ul - ur) / max(abs(ul) + abs(ur), 1e-300) for _, ul, ur in shocks]
         extra = {"particle_updates": stats.particle_updates, "steps": stats.steps, "additions": stats.additions,
-                 "merges": stats.merges, "initial_particles": size}
+                 "merges": stats.merges, "initial_particles": size,
+                 "mass_change": solver.integral() - mass_start}
         if case.law.name == "burgers":
             extra.update(lax_margin=min(margins, default=float("inf")), shock_checks=len(shocks))
         return CaseResult(name, method, solver.n, l1, cpu, xq, solution[None], exact[None],

@@ -3,6 +3,8 @@ implementations built differently, to check these, are in :mod:`partflow.exact.i
 
 from partflow.exact.burgers import (
     burgers_linear_profile,
+    burgers_merging_shocks,
+    burgers_merging_shocks_positions,
     burgers_riemann,
     burgers_sine,
     burgers_sine_shock_time,
@@ -23,6 +25,8 @@ __all__ = [
     "IsothermalRiemannSolution",
     "ShockInteraction",
     "burgers_linear_profile",
+    "burgers_merging_shocks",
+    "burgers_merging_shocks_positions",
     "burgers_riemann",
     "burgers_sine",
     "burgers_sine_shock_time",

@@ -71,3 +71,38 @@ def burgers_sine(x: np.ndarray, t: float, *, iterations: int = 80) -> np.ndarray
     u = np.sin(2.0 * math.pi * 0.5 * (lo + hi))
     u = np.where(mirrored, -u, u)
     return np.where((z == 0.5) | (z == 0.0), 0.0, u)
+
+
+def burgers_merging_shocks_positions(t: float, *, states: tuple[float, float, float],
+                                     jumps: tuple[float, float]) -> list[float]:
+    """Shock positions at ``t`` for ``u0 = u_0 | u_1 | u_2`` (``u_0 > u_1 > u_2``) with jumps at ``x_1 < x_2``.
+
+    The two shocks move with the Rankine-Hugoniot speeds ``s_1 = (u_0 + u_1)/2 > s_2 = (u_1 + u_2)/2``
+    and meet at ``t_m = (x_2 - x_1)/(s_1 - s_2)``, ``x_m = x_1 + s_1 t_m``; from there one shock
+    ``u_0 | u_2`` moves with ``(u_0 + u_2)/2``. Returns ``[x_1 + s_1 t, x_2 + s_2 t]`` before ``t_m``,
+    ``[x_m + (u_0 + u_2)(t - t_m)/2]`` from ``t_m`` on.
+    """
+    t = check_real("t", t, low=0.0)
+    u0, u1, u2 = (check_real(f"states[{k}]", v) for k, v in enumerate(states))
+    x1, x2 = (check_real(f"jumps[{k}]", v) for k, v in enumerate(jumps))
+    if not (u0 > u1 > u2):
+        raise InvalidArgumentError(f"states = {states} must decrease strictly (two shocks)")
+    if not x1 < x2:
+        raise InvalidArgumentError(f"jumps = {jumps} must increase strictly")
+    s1, s2 = 0.5 * (u0 + u1), 0.5 * (u1 + u2)
+    t_meet = (x2 - x1) / (s1 - s2)
+    if t < t_meet:
+        return [x1 + s1 * t, x2 + s2 * t]
+    return [x1 + s1 * t_meet + 0.5 * (u0 + u2) * (t - t_meet)]
+
+
+def burgers_merging_shocks(x: np.ndarray, t: float, *, states: tuple[float, float, float],
+                           jumps: tuple[float, float]) -> np.ndarray:
+    """Exact solution of two shocks that merge (:func:`burgers_merging_shocks_positions`):
+    piecewise constant, ``u_0`` left of the first shock, ``u_1`` between, ``u_2`` right of the last;
+    the value exactly at a shock is the right one."""
+    xq = check_finite_array("x", x, ndim=1)
+    shocks = burgers_merging_shocks_positions(t, states=states, jumps=jumps)
+    if len(shocks) == 2:
+        return np.where(xq < shocks[0], states[0], np.where(xq < shocks[1], states[1], states[2])).astype(float)
+    return np.where(xq < shocks[0], states[0], states[2]).astype(float)

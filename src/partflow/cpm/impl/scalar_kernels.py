@@ -205,6 +205,36 @@ def _merge_pair(x, u, kind, n, gxl, gul, gxr, gur, i, counters):
 
 
 @njit(cache=True)
+def _merge_shocks(x, u, kind, n, gxl, gul, gxr, gur, x_start, i, k, dt, law, a, counters):
+    """Merge shock ``k`` into its left neighbour shock ``i`` at the point where their paths met.
+
+    Over the step both moved on straight lines from ``x_start``; they met after
+    ``tau = dt (s_k - s_i)/(d_i - d_k)`` (``d``: displacements over the step, ``tau = dt`` where
+    the step was cut at their meeting) at ``x_m`` (mean of the two lines there, so the merge is
+    mirror-symmetric). The merged shock has the outer states (left of ``i``, right of ``k``) and
+    goes on from ``x_m`` with their Rankine-Hugoniot speed for ``dt - tau``, absorbing the regular
+    particles it passes. Exact for piecewise-constant data (straight shock paths), so the merge
+    conserves the integral; ``x_start[i]`` is set to the start of the merged shock's line, so that
+    a further shock met in the same step merges on the same rule.
+    """
+    di = x[i] - x_start[i]
+    dk = x[k] - x_start[k]
+    gap = x_start[k] - x_start[i]
+    frac = 1.0
+    if di - dk > 0.0:
+        frac = min(max(gap / (di - dk), 0.0), 1.0)
+    xm = 0.5 * (x_start[i] + frac * di + x_start[k] + frac * dk)
+    gxr[i], gur[i] = gxr[k], gur[k]
+    kind[k] = DEAD
+    counters[7] += 1
+    speed = rankine_hugoniot_speed(law, a, shock_left_state(x, u, kind, gxl, gul, i, xm),
+                                   shock_right_state(x, u, kind, n, gxr, gur, i, xm))
+    x[i] = xm + (1.0 - frac) * dt * speed
+    x_start[i] = xm - frac * dt * speed
+    _absorb(x, u, kind, n, gxl, gul, gxr, gur, i, x[i], counters)
+
+
+@njit(cache=True)
 def _is_merge_candidate(x, u, kind, i, merge_spacing, merge_jump):
     """Regular neighbours ``i, i+1`` closer than ``merge_spacing`` with values within ``merge_jump``."""
     return kind[i] == REGULAR and kind[i + 1] == REGULAR and x[i + 1] - x[i] < merge_spacing \
@@ -285,12 +315,13 @@ def advance(x, u, kind, gxl, gul, gxr, gur, n, t, t_end, dt_max, law, a, add_spa
             merge_jump, periodic, x_left, x_right, inflow_left, inflow_right, counters, max_steps):
     """Advance the particles from ``t`` to ``t_end``; return ``(n, t, status)``.
 
-    Each step: ``dt = min(dt_max, t_end - t, first collision of two regular neighbours)``;
-    regular particles and ghosts move exactly, ``x += f'(u) dt``; shock particles move with the
-    Rankine-Hugoniot speed by Heun's rule, absorbing the regular particles that reach them;
-    colliding regular neighbours become a shock particle, which also catches at once a further
-    regular neighbour met at the same point (several particles of a linear ramp focus together);
-    touching shocks merge; then
+    Each step: ``dt = min(dt_max, t_end - t, first meeting of two regular neighbours or of two
+    adjacent shocks)`` (meeting times from the speeds at the step's start, ``f'(u)`` and
+    ``sigma``); regular particles and ghosts move exactly, ``x += f'(u) dt``; shock particles move
+    with the Rankine-Hugoniot speed by Heun's rule, absorbing the regular particles that reach
+    them; colliding regular neighbours become a shock particle, which also catches at once a
+    further regular neighbour met at the same point (several particles of a linear ramp focus
+    together); shocks that met merge where their paths cross (:func:`_merge_shocks`); then
     boundaries (periodic rotation, or removal of outgoing particles and inflow of the constant
     ``inflow_*`` state where it is finite), additions where a gap exceeds ``add_spacing`` and
     conservative merges where a gap is below ``merge_spacing`` with a jump below ``merge_jump``
@@ -299,29 +330,34 @@ def advance(x, u, kind, gxl, gul, gxr, gur, n, t, t_end, dt_max, law, a, add_spa
     capacity = x.size
     length = x_right - x_left
     sigma = np.empty(capacity)
+    x_start = np.empty(capacity)
+    meet = np.empty(capacity)
     steps = 0
     while t < t_end:
         if 2 * n + 4 >= capacity:
             return n, t, STATUS_FULL
         if steps >= max_steps:
             return n, t, STATUS_STEP_LIMIT
-        dt = min(dt_max, t_end - t)
-        for i in range(n - 1):
-            if kind[i] == REGULAR and kind[i + 1] == REGULAR:
-                ds = characteristic_speed(law, a, u[i]) - characteristic_speed(law, a, u[i + 1])
-                if ds > 0.0:
-                    dt = min(dt, max((x[i + 1] - x[i]) / ds, 0.0))
-        if periodic and kind[n - 1] == REGULAR and kind[0] == REGULAR:
-            ds = characteristic_speed(law, a, u[n - 1]) - characteristic_speed(law, a, u[0])
-            if ds > 0.0 and (x[0] + length - x[n - 1]) / ds < dt_max:
-                return n, t, STATUS_SEAM_COLLISION
-        if t_end - t - dt < 1e-13 * max(1.0, abs(t_end)):
-            dt = t_end - t
         for i in range(n):
+            x_start[i] = x[i]
             if kind[i] == SHOCK:
                 sigma[i] = rankine_hugoniot_speed(
                     law, a, shock_left_state(x, u, kind, gxl, gul, i, x[i]),
                     shock_right_state(x, u, kind, n, gxr, gur, i, x[i]))
+            else:
+                sigma[i] = characteristic_speed(law, a, u[i])
+        # the array is compact here: neighbours i, i+1 have no particle between them
+        dt = min(dt_max, t_end - t)
+        for i in range(n - 1):
+            meet[i] = np.inf
+            if kind[i] == kind[i + 1] and sigma[i] > sigma[i + 1]:
+                meet[i] = max((x[i + 1] - x[i]) / (sigma[i] - sigma[i + 1]), 0.0)
+                dt = min(dt, meet[i])
+        if periodic and kind[n - 1] == kind[0] and sigma[n - 1] > sigma[0] \
+                and (x[0] + length - x[n - 1]) / (sigma[n - 1] - sigma[0]) < dt_max:
+            return n, t, STATUS_SEAM_COLLISION
+        if t_end - t - dt < 1e-13 * max(1.0, abs(t_end)):
+            dt = t_end - t
         for i in range(n):
             if kind[i] == REGULAR:
                 x[i] += characteristic_speed(law, a, u[i]) * dt
@@ -350,6 +386,9 @@ def advance(x, u, kind, gxl, gul, gxr, gur, n, t, t_end, dt_max, law, a, add_spa
             if k >= n:
                 break
             tol = 1e-12 * (1.0 + abs(x[k]))
+            if kind[i] == SHOCK and kind[k] == SHOCK and (x[i] >= x[k] - tol or (k == i + 1 and meet[i] <= dt)):
+                _merge_shocks(x, u, kind, n, gxl, gul, gxr, gur, x_start, i, k, dt, law, a, counters)
+                continue
             if x[i] >= x[k] - tol:
                 if kind[i] == REGULAR and kind[k] == REGULAR:
                     if characteristic_speed(law, a, u[i]) > characteristic_speed(law, a, u[k]):
@@ -359,12 +398,6 @@ def advance(x, u, kind, gxl, gul, gxr, gur, n, t, t_end, dt_max, law, a, add_spa
                         kind[k] = DEAD
                         counters[5] += 1
                         continue
-                elif kind[i] == SHOCK and kind[k] == SHOCK:
-                    x[i] = 0.5 * (x[i] + x[k])
-                    gxr[i], gur[i] = gxr[k], gur[k]
-                    kind[k] = DEAD
-                    counters[7] += 1
-                    continue
                 elif kind[i] == SHOCK and characteristic_speed(law, a, u[k]) < characteristic_speed(
                         law, a, shock_left_state(x, u, kind, gxl, gul, i, x[i])):
                     # a third particle met at the same point (all of a linear ramp focus at once):
