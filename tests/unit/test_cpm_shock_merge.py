@@ -14,7 +14,7 @@ import pytest
 
 from partflow.cpm import BURGERS, ScalarCPM, sample_particles
 from partflow.cpm.cases import MERGE_JUMPS, MERGE_STATES, SCALAR_CASES, run_scalar_case
-from partflow.errors import InvalidArgumentError
+from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.exact import burgers_merging_shocks, burgers_merging_shocks_positions
 
 #: where the merged shock of MERGE_STATES / MERGE_JUMPS is at t = 1, worked by hand: speeds 1.8 and 0.8
@@ -83,13 +83,32 @@ def test_shocks_that_become_adjacent_within_a_step_merge_where_their_paths_cross
     assert (ul, ur) == (2.0, 0.0)
 
 
+def test_shocks_merging_across_the_periodic_seam_merge_exactly():
+    # shocks 0.5 | 0 at x = 0.01 (speed 0.25) and 1 | 0.5 at x = 0.99 (speed 0.75) meet at t = 0.04 at
+    # x = 1.02 = 0.02 (mod 1), after the second crossed the seam; then speed 0.5 for 0.16
+    solver = ScalarCPM(BURGERS, np.array([0.3, 0.7]), np.array([0.0, 1.0]), x_left=0.0, x_right=1.0,
+                       add_spacing=0.1, boundary="periodic", shocks=[(0.01, 0.5, 0.0), (0.99, 1.0, 0.5)])
+    solver.advance(0.2)
+    (xs, ul, ur), = solver.shocks()
+    assert abs(xs - 0.1) < 1e-14
+    assert (ul, ur) == (1.0, 0.0)
+
+
+def test_shocks_touching_on_the_periodic_seam_raise():
+    solver = ScalarCPM(BURGERS, np.array([0.3, 0.7]), np.array([0.0, 1.0]), x_left=0.0, x_right=1.0,
+                       add_spacing=0.1, boundary="periodic", shocks=[(0.0, 0.5, 0.0), (1.0 - 1e-14, 1.0, 0.5)])
+    with pytest.raises(SimulationBlowUpError, match="two shocks merge, on the periodic seam"):
+        solver.advance(0.1)
+
+
 def _smooth_modes(x: np.ndarray) -> np.ndarray:
     return np.sin(2 * math.pi * x) + 0.5 * np.sin(4 * math.pi * x + 1) + 0.3 * np.cos(6 * math.pi * x + 0.4)
 
 
-@pytest.mark.xfail(strict=True, reason="a shock in smooth data moves by Heun's rule over steps that also absorb "
-                   "particles (the ghost-line states have a kink at each one), so its path depends on the step "
-                   "sizes by ~1e-6 at N = 256 before any merge; the merge itself no longer adds 2e-4")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="a shock in smooth data moves by Heun's rule over steps that also absorb particles "
+                   "(the ghost-line states have a kink at each one), so its path depends on the step sizes by "
+                   "~1e-6 at N = 256 before any merge; the merge itself no longer adds 2e-4")
 def test_smooth_shocks_do_not_depend_on_where_advance_stops():
     count = 256
     results = []

@@ -83,9 +83,10 @@ class ScalarCPM:
     """Scalar characteristic particle method on ``[x_left, x_right]``.
 
     ``boundary="periodic"`` wraps particles across the ends (a shock that would form across the
-    periodic seam is not supported and raises); ``"open"`` removes outgoing particles and, where
-    ``inflow_left``/``inflow_right`` is given and its characteristic enters, adds particles
-    with that constant state at the end. Outside the particle hull the end values continue.
+    periodic seam, or two shocks that meet on the seam itself, is not supported and raises; two
+    shocks that meet beside it merge); ``"open"`` removes outgoing particles and, where
+    ``inflow_left``/``inflow_right`` is given and its characteristic enters, adds particles with
+    that constant state at the end. Outside the particle hull the end values continue.
     """
 
     def __init__(self, law: ScalarLaw, positions: np.ndarray, values: np.ndarray, *, x_left: float,
@@ -194,7 +195,8 @@ class ScalarCPM:
                                         step=self.stats.steps, time=self.time)
         if status == kernels.STATUS_SEAM_COLLISION:
             raise SimulationBlowUpError(
-                f"a shock would form across the periodic seam x = {self.x_left:g} at t = {self.time:g};"
+                f"a shock would form, or two shocks merge, on the periodic seam x = {self.x_left:g} at "
+                f"t = {self.time:g};"
                 " shift the domain so that the seam lies in an expansion", step=self.stats.steps,
                 time=self.time)
         if status == kernels.STATUS_STEP_LIMIT:

@@ -353,9 +353,14 @@ def advance(x, u, kind, gxl, gul, gxr, gur, n, t, t_end, dt_max, law, a, add_spa
             if kind[i] == kind[i + 1] and sigma[i] > sigma[i + 1]:
                 meet[i] = max((x[i + 1] - x[i]) / (sigma[i] - sigma[i + 1]), 0.0)
                 dt = min(dt, meet[i])
-        if periodic and kind[n - 1] == kind[0] and sigma[n - 1] > sigma[0] \
-                and (x[0] + length - x[n - 1]) / (sigma[n - 1] - sigma[0]) < dt_max:
-            return n, t, STATUS_SEAM_COLLISION
+        if periodic and kind[n - 1] == kind[0] and sigma[n - 1] > sigma[0]:
+            gap = x[0] + length - x[n - 1]
+            if kind[0] == REGULAR and gap / (sigma[n - 1] - sigma[0]) < dt_max:
+                return n, t, STATUS_SEAM_COLLISION
+            if kind[0] == SHOCK:  # cut at their meeting: one of them crosses the seam first and they merge
+                if gap <= 1e-12 * (1.0 + abs(x_right)):  # except where they meet on the seam itself
+                    return n, t, STATUS_SEAM_COLLISION
+                dt = min(dt, gap / (sigma[n - 1] - sigma[0]))
         if t_end - t - dt < 1e-13 * max(1.0, abs(t_end)):
             dt = t_end - t
         for i in range(n):
