@@ -97,7 +97,7 @@ def burgers_study(ctx: StudyContext) -> StudyResult:
         if case == "merge":
             checks += merge_checks(name, frame, [r for r in runs if r.case == "merge" and r.method == "cpm"])
             checks += [shock_check(name, frame, "merge", length)]
-            checks += fv_order_checks(name, "merge", orders, "jumps")
+            checks += fv_order_checks(name, "merge", orders, "jumps", frame=frame)
         if case == "sine":
             checks.append(Check(name, "sine: CPM observed order", orders["cpm"], 1.8, 2.3,
                                 "exact characteristics + exact shock states from the ghost lines; the "
