@@ -92,12 +92,12 @@ def burgers_study(ctx: StudyContext) -> StudyResult:
         if case == "step":
             c, text = fewer_particles_checks(name, frame, "step")
             checks += c + [shock_check(name, frame, "step", length)]
-            checks += fv_order_checks(name, "step", orders, "jumps", frame=frame)
+            checks += fv_order_checks(name, "step", orders, "jumps")  # shocks only: no accuracy ratio
             md.append(text)
         if case == "merge":
             checks += merge_checks(name, frame, [r for r in runs if r.case == "merge" and r.method == "cpm"])
             checks += [shock_check(name, frame, "merge", length)]
-            checks += fv_order_checks(name, "merge", orders, "jumps", frame=frame)
+            checks += fv_order_checks(name, "merge", orders, "jumps")  # shocks only: no accuracy ratio
         if case == "sine":
             checks.append(Check(name, "sine: CPM observed order", orders["cpm"], 1.8, 2.3,
                                 "exact characteristics + exact shock states from the ghost lines; the "

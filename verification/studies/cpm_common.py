@@ -64,7 +64,10 @@ def fv_order_checks(study: str, case: str, orders: dict[str, float], solution: s
     """A check of each FV baseline's observed L1 order (``orders``) against :data:`FV_ORDER_THEORY`
     [``solution``] widened by :data:`ORDER_ALLOWANCE` (``skip``: methods the study judges with a band of its
     own), and with the sweep's ``frame``, Van Leer's L1 below upwind's at their finest common size: the orders
-    alone cannot tell a Van Leer fallen back to first order from upwind where the solution has shocks."""
+    alone cannot tell a Van Leer fallen back to first order from upwind where the solution has shocks. Pass
+    ``frame`` only where the solution has smooth parts, rarefactions or linear jumps, where the reconstruction
+    pays: a solution of shocks only is held in a few cells by both schemes (a discrete travelling wave), so
+    Van Leer need not beat upwind there (the merging shocks at 3200 cells: 1.14e-3 against 1.06e-3)."""
     checks = []
     for method, (low, high, why) in FV_ORDER_THEORY[solution].items():
         if method in skip:

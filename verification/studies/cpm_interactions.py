@@ -78,7 +78,8 @@ def interaction_study(ctx: StudyContext) -> StudyResult:
             checks.append(Check(name, f"{case_name}: CPM shock states and speeds vs exact (max over N)", worst,
                                 0.0, 1e-12, EXACT_WHY))
             checks.append(shock_check(name, frame, case_name, 1.0))
-        checks += fv_order_checks(name, case_name, orders, "jumps", frame=frame)
+        smooth_part = "rarefaction" in exact.after.wave_kinds  # else shocks only: no accuracy ratio
+        checks += fv_order_checks(name, case_name, orders, "jumps", frame=frame if smooth_part else None)
         c, text = fewer_particles_checks(name, frame, case_name)
         checks += c
         md.append(text)

@@ -98,7 +98,8 @@ def shock_tube_study(ctx: StudyContext) -> StudyResult:
         bound = SPLIT_ROUND_OFF * (1.0 + max(abs(x) for x in states))
         checks.append(Check(name, f"{tube}: CPM max L1 over N (split jump)", float(cpm.L1.max()), 0.0, bound,
                             SPLIT_WHY))
-        checks += fv_order_checks(name, tube, orders, "jumps", frame=frame)
+        smooth_part = "rarefaction" in isothermal_riemann(*states).wave_kinds  # else shocks only: no ratio
+        checks += fv_order_checks(name, tube, orders, "jumps", frame=frame if smooth_part else None)
         c, text = fewer_particles_checks(name, frame, tube)
         checks += c
         if any(s is not None for s in isothermal_riemann(*states, 0.5).shock_speeds):
