@@ -19,14 +19,14 @@ from partflow.operators import Box
 
 #: Particle counts of the operator benchmarks (1e4, 1e5, 1e6 particles: n_C^2 with n_C = 100, 316, 1000).
 SIDES = (100, 316, 1000)
-#: re = 3.1 spacings gives about 30 neighbours per particle in 2-D.
-RE_FACTOR = 3.1
+#: r_e = 3.1 spacings gives about 30 neighbours per particle in 2-D.
+R_E_FACTOR = 3.1
 
 
 @lru_cache(maxsize=4)
 def cloud(side: int) -> tuple[np.ndarray, float, Box]:
-    """The alpha = 0.3 perturbed lattice (seed 1), its re and the periodic unit square."""
-    return perturbed_lattice(side, 0.3, 1, 2), RE_FACTOR / side, Box.unit(2, periodic=True)
+    """The alpha = 0.3 perturbed lattice (seed 1), its r_e and the periodic unit square."""
+    return perturbed_lattice(side, 0.3, 1, 2), R_E_FACTOR / side, Box.unit(2, periodic=True)
 
 
 @pytest.fixture(params=[1, 2], ids=lambda t: f"threads{t}")

@@ -1,7 +1,7 @@
 """MPPM speed benchmarks (pytest-benchmark; not timed tests).
 
 Run: ``pytest benchmarks/test_mppm_benchmarks.py --benchmark-only``. Each benchmark evolves the 128^2
-cavity (Re 1000, 1 particle per cell, re = 3.1 h_p, about 30 neighbours) for 40 steps from rest first
+cavity (Re 1000, 1 particle per cell, r_e = 3.1 h_p, about 30 neighbours) for 40 steps from rest first
 so the cloud is no longer a lattice, then times one piece of a step. ``extra_info`` carries the
 particle count, so particle-steps per second = particles / median time. The full step and its parts
 (Laplacian assembly, semi-implicit solve, face interpolation, particle management) run with 1 and 2

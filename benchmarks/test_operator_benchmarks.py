@@ -13,9 +13,9 @@ def _rounds(side: int) -> int:
 
 @pytest.mark.parametrize("side", SIDES, ids=lambda s: f"n{s * s}")
 def test_neighbour_search(benchmark, side, threads):
-    pts, re, box = cloud(side)
-    neighbour_lists(pts, re, box)
-    indptr, _ = benchmark.pedantic(neighbour_lists, args=(pts, re, box), rounds=_rounds(side), warmup_rounds=1)
+    pts, r_e, box = cloud(side)
+    neighbour_lists(pts, r_e, box)
+    indptr, _ = benchmark.pedantic(neighbour_lists, args=(pts, r_e, box), rounds=_rounds(side), warmup_rounds=1)
     benchmark.extra_info.update(particles=pts.shape[0], threads=threads, neighbours=float(np.diff(indptr).mean()),
                                 operation="neighbour search")
 
@@ -24,11 +24,11 @@ def test_neighbour_search(benchmark, side, threads):
 @pytest.mark.parametrize("side", SIDES, ids=lambda s: f"n{s * s}")
 def test_laplacian_assembly_and_one_application(benchmark, side, method, threads):
     """Build the Laplacian (neighbour search included) and apply it once: one diffusion evaluation."""
-    pts, re, box = cloud(side)
+    pts, r_e, box = cloud(side)
     phi = np.sin(2 * np.pi * pts[:, 0])
 
     def assemble_and_apply():
-        ops = build_operators(pts, re, method=method, box=box, gradient=False)
+        ops = build_operators(pts, r_e, method=method, box=box, gradient=False)
         return ops.laplacian @ phi
 
     assemble_and_apply()
@@ -41,9 +41,9 @@ def test_laplacian_assembly_and_one_application(benchmark, side, method, threads
 @pytest.mark.parametrize("side", SIDES, ids=lambda s: f"n{s * s}")
 def test_full_assembly(benchmark, side, method, threads):
     """Gradient and Laplacian together (neighbour search included)."""
-    pts, re, box = cloud(side)
-    build_operators(pts, re, method=method, box=box)
-    benchmark.pedantic(build_operators, args=(pts, re), kwargs={"method": method, "box": box},
+    pts, r_e, box = cloud(side)
+    build_operators(pts, r_e, method=method, box=box)
+    benchmark.pedantic(build_operators, args=(pts, r_e), kwargs={"method": method, "box": box},
                        rounds=_rounds(side), warmup_rounds=1)
     benchmark.extra_info.update(particles=pts.shape[0], threads=threads, method=method,
                                 operation="gradient + laplacian assembly")
@@ -53,8 +53,8 @@ def test_full_assembly(benchmark, side, method, threads):
 @pytest.mark.parametrize("side", SIDES, ids=lambda s: f"n{s * s}")
 def test_laplacian_application(benchmark, side, method):
     """One sparse mat-vec with an assembled Laplacian (scipy, single-threaded)."""
-    pts, re, box = cloud(side)
-    lap = build_operators(pts, re, method=method, box=box, gradient=False).laplacian
+    pts, r_e, box = cloud(side)
+    lap = build_operators(pts, r_e, method=method, box=box, gradient=False).laplacian
     phi = np.sin(2 * np.pi * pts[:, 0])
     benchmark.pedantic(lap.dot, args=(phi,), rounds=20, warmup_rounds=2)
     benchmark.extra_info.update(particles=pts.shape[0], threads=1, method=method, operation="laplacian application",

@@ -28,8 +28,8 @@ class Mutant:
 
 
 CATALOGUE: tuple[Mutant, ...] = (
-    Mutant("sd_laplacian_sign", OPS, "_emit_sd_row(laplacian, base, count, coef, tests, inv_re * inv_re)",
-           "_emit_sd_row(laplacian, base, count, coef, tests, -inv_re * inv_re)",
+    Mutant("sd_laplacian_sign", OPS, "_emit_sd_row(laplacian, base, count, coef, tests, inv_r_e * inv_r_e)",
+           "_emit_sd_row(laplacian, base, count, coef, tests, -inv_r_e * inv_r_e)",
            "SD Laplacian rows with the wrong sign (anti-diffusion)", ("operators_2d", "conduction")),
     Mutant("ps_weight_exponent", OPS, "w = inv_rho - 1.0", "w = inv_rho * inv_rho - 1.0",
            "PS kernel weight w = (r_e/r)^2 - 1 instead of the seed's r_e/r - 1", ("operators_2d", "conduction")),

@@ -36,7 +36,7 @@ def _mppm_runs() -> None:
         for periodic in (True, False):
             inside = points if periodic else points + 0.5 / 12  # cell-centred: inside the bounded box
             for method in METHODS:
-                operators = build_operators(inside, re=3.1 / 12, method=method,
+                operators = build_operators(inside, r_e=3.1 / 12, method=method,
                                             box=Box.unit(dimension, periodic=periodic))
                 operators.apply_gradient(field)
                 _ = operators.laplacian @ field

@@ -34,7 +34,7 @@ def test_interpolation_of_a_particle_on_the_point_returns_its_value():
 
 def test_interpolation_errors():
     positions = np.array([[0.1, 0.1], [0.2, 0.1]])
-    with pytest.raises(InvalidArgumentError, match="no particle within re"):
+    with pytest.raises(InvalidArgumentError, match="no particle within r_e"):
         interpolate_to_points(np.array([[0.9, 0.9]]), positions, np.zeros(2), 0.1, (0, 0), (1, 1))
     with pytest.raises(InvalidArgumentError):
         interpolate_to_points(np.array([[0.1, 0.1]]), positions, np.zeros(3), 0.1, (0, 0), (1, 1))
@@ -54,17 +54,17 @@ def test_face_velocities_take_the_normal_component_at_each_open_face(method):
     velocities = rng.standard_normal((700, 2))
     closed_u = np.full((9, 8), 0.25)
     closed_v = np.full((8, 9), -0.5)
-    re = 0.1
-    u_face, v_face = face_velocities(mesh, positions, velocities, re, closed_u, closed_v, method)
+    r_e = 0.1
+    u_face, v_face = face_velocities(mesh, positions, velocities, r_e, closed_u, closed_v, method)
     points, open_x, open_y = mesh.open_face_points
-    expected = interpolate_to_points(points, positions, velocities, re, (0, 0), (1, 1), method)
+    expected = interpolate_to_points(points, positions, velocities, r_e, (0, 0), (1, 1), method)
     count_x = int(open_x.sum())
     assert np.array_equal(u_face[open_x], expected[:count_x, 0])
     assert np.array_equal(v_face[open_y], expected[count_x:, 1])
     assert np.all(u_face[~open_x] == 0.25) and np.all(v_face[~open_y] == -0.5)
     if method == "weighted":
         dist = np.sqrt(((points[:, None, :] - positions[None, :, :]) ** 2).sum(axis=2))
-        w = np.where(dist < re, re / np.maximum(dist, 1e-9 * re) - 1.0, 0.0)
+        w = np.where(dist < r_e, r_e / np.maximum(dist, 1e-9 * r_e) - 1.0, 0.0)
         reference = (w @ velocities) / w.sum(axis=1)[:, None]
         np.testing.assert_allclose(u_face[open_x], reference[:count_x, 0], rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(v_face[open_y], reference[count_x:, 1], rtol=1e-12, atol=1e-14)
@@ -73,7 +73,7 @@ def test_face_velocities_take_the_normal_component_at_each_open_face(method):
 def test_face_velocities_refuse_a_hole_larger_than_re():
     mesh = PressureMesh(4, 4)
     positions = np.array([[0.1, 0.1], [0.2, 0.1], [0.1, 0.2]])
-    with pytest.raises(InvalidArgumentError, match="no particle within re"):
+    with pytest.raises(InvalidArgumentError, match="no particle within r_e"):
         face_velocities(mesh, positions, np.zeros((3, 2)), 0.2, np.zeros((5, 4)), np.zeros((4, 5)))
     with pytest.raises(InvalidArgumentError, match=r"values has shape \(3,\), expected \(3, 2\)"):
         face_velocities(mesh, positions, np.zeros(3), 0.9, np.zeros((5, 4)), np.zeros((4, 5)))

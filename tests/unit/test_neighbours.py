@@ -14,15 +14,15 @@ def _as_sets(indptr, indices):
 
 @pytest.mark.parametrize("dimension", [1, 2])
 @pytest.mark.parametrize("periodic", [False, True])
-@pytest.mark.parametrize("re", [0.02, 0.11, 0.3, 0.49])
-def test_matches_kdtree_on_random_cloud(dimension, periodic, re):
+@pytest.mark.parametrize("r_e", [0.02, 0.11, 0.3, 0.49])
+def test_matches_kdtree_on_random_cloud(dimension, periodic, r_e):
     rng = np.random.default_rng(7)
     n = 400 if dimension == 2 else 120
     pts = rng.random((n, dimension))
     box = Box.unit(dimension, periodic)
-    indptr, indices = neighbour_lists(pts, re, box)
+    indptr, indices = neighbour_lists(pts, r_e, box)
     tree = cKDTree(pts, boxsize=1.0 if periodic else None)
-    expected = [set(p) - {i} for i, p in enumerate(tree.query_ball_point(pts, re))]
+    expected = [set(p) - {i} for i, p in enumerate(tree.query_ball_point(pts, r_e))]
     assert _as_sets(indptr, indices) == expected
 
 
@@ -61,7 +61,7 @@ def test_spatial_order_groups_cells():
 
 def test_bad_input():
     box = Box.unit(2, True)
-    with pytest.raises(InvalidArgumentError, match="re = 0.6 must be below half the period"):
+    with pytest.raises(InvalidArgumentError, match="r_e = 0.6 must be below half the period"):
         neighbour_lists(np.zeros((3, 2)) + 0.5, 0.6, box)
     with pytest.raises(InvalidArgumentError, match="positions has 1 column"):
         neighbour_lists(np.zeros((3, 1)), 0.1, box)
@@ -69,7 +69,7 @@ def test_bad_input():
         neighbour_lists(np.array([[0.1, np.nan], [0.2, 0.2]]), 0.1, box)
     with pytest.raises(InvalidArgumentError, match="outside the bounded box"):
         neighbour_lists(np.array([[0.1, 1.5], [0.2, 0.2]]), 0.1, Box.unit(2, False))
-    with pytest.raises(InvalidArgumentError, match="re = -1"):
+    with pytest.raises(InvalidArgumentError, match="r_e = -1"):
         neighbour_lists(np.zeros((3, 2)), -1.0, box)
     with pytest.raises(InvalidArgumentError, match="box.upper"):
         Box((0.0, 0.0), (1.0, 0.0), (False, False))

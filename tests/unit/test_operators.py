@@ -22,7 +22,7 @@ def test_weight_values():
     np.testing.assert_allclose(weight(r, 1.0), [0.0, 3.0, 1.0, 0.0, 0.0])
     with pytest.raises(InvalidArgumentError, match="r must be non-negative"):
         weight(np.array([-0.1]), 1.0)
-    with pytest.raises(InvalidArgumentError, match="re = 0"):
+    with pytest.raises(InvalidArgumentError, match="r_e = 0"):
         weight(np.array([0.1]), 0.0)
 
 
@@ -124,7 +124,7 @@ def test_bad_arguments():
     box = Box.unit(2, True)
     with pytest.raises(InvalidArgumentError, match="method = 'fd' is not one of"):
         build_operators(pts, 0.3, method="fd", box=box)
-    with pytest.raises(InvalidArgumentError, match=r"re = 0.1 is not larger than the mean particle spacing 0.125"):
+    with pytest.raises(InvalidArgumentError, match=r"r_e = 0.1 is not larger than the mean particle spacing 0.125"):
         build_operators(pts, 0.1, method="ps", box=box)
     with pytest.raises(InvalidArgumentError, match="box must be a partflow.operators.Box"):
         build_operators(pts, 0.3, method="ps", box=(0, 1))
@@ -140,7 +140,7 @@ def test_bad_arguments():
     with pytest.raises(InvalidArgumentError, match="method = "):
         build_operators(pts, 0.3, method=np.array(["ps"]), box=box)
     for bad in (None, "abc", float("nan"), -0.3):
-        with pytest.raises(InvalidArgumentError, match="re "):
+        with pytest.raises(InvalidArgumentError, match="r_e "):
             particle_smoothing_laplacian(pts, np.zeros(64), bad)
 
 

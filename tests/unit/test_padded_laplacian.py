@@ -22,18 +22,18 @@ def _cloud(side, dimension, periodic):
     return (np.mod(pts, 1.0) if periodic else np.clip(pts, 0.0, 1.0)), box, 3.1 / side
 
 
-def _padded(pts, box, re, method, margin=1.1, slack=16):
-    exact = build_operators(pts, re, method=method, box=box, gradient=False).laplacian
-    used = padded_laplacian(pts, re, method=method, box=box, block_capacity=None).used
+def _padded(pts, box, r_e, method, margin=1.1, slack=16):
+    exact = build_operators(pts, r_e, method=method, box=box, gradient=False).laplacian
+    used = padded_laplacian(pts, r_e, method=method, box=box, block_capacity=None).used
     capacity = np.ceil(used * margin).astype(np.int64) + slack
-    return exact, padded_laplacian(pts, re, method=method, box=box, block_capacity=capacity), used, capacity
+    return exact, padded_laplacian(pts, r_e, method=method, box=box, block_capacity=capacity), used, capacity
 
 
 @pytest.mark.parametrize("method", ["ps", "sd"])
 @pytest.mark.parametrize("cloud", CLOUDS)
 def test_padded_rows_are_the_exact_rows_then_zeros(method, cloud):
-    pts, box, re = _cloud(*cloud)
-    exact, padded, used, capacity = _padded(pts, box, re, method)
+    pts, box, r_e = _cloud(*cloud)
+    exact, padded, used, capacity = _padded(pts, box, r_e, method)
     n = pts.shape[0]
     assert used.size == (n + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK and np.array_equal(used, padded.used)
     assert used.sum() == exact.nnz and padded.data.size == capacity.sum() > exact.nnz
@@ -54,8 +54,8 @@ def test_padded_rows_are_the_exact_rows_then_zeros(method, cloud):
 
 @pytest.mark.parametrize("method", ["ps", "sd"])
 def test_padded_products_agree_bit_for_bit_with_the_exact_matrix(method):
-    pts, box, re = _cloud(*CLOUDS[0])
-    exact, padded, *_ = _padded(pts, box, re, method)
+    pts, box, r_e = _cloud(*CLOUDS[0])
+    exact, padded, *_ = _padded(pts, box, r_e, method)
     nf = pts.shape[0] - 100  # the last 100 particles play the walls
     layouts = ((exact.indptr[:-1], exact.indptr[1:], exact.indices, exact.data),
                (padded.starts, padded.ends, padded.indices, padded.data))
@@ -72,19 +72,19 @@ def test_padded_products_agree_bit_for_bit_with_the_exact_matrix(method):
 
 
 def test_a_block_that_does_not_fit_falls_back_to_the_exact_assembly():
-    pts, box, re = _cloud(*CLOUDS[0])
-    exact, _, used, capacity = _padded(pts, box, re, "sd")
+    pts, box, r_e = _cloud(*CLOUDS[0])
+    exact, _, used, capacity = _padded(pts, box, r_e, "sd")
     capacity[3] = used[3] - 1  # one entry short
-    fallback = padded_laplacian(pts, re, method="sd", box=box, block_capacity=capacity)
+    fallback = padded_laplacian(pts, r_e, method="sd", box=box, block_capacity=capacity)
     assert fallback.data.size == exact.nnz and np.array_equal(fallback.data, exact.data)
     assert np.array_equal(fallback.starts, exact.indptr[:-1]) and np.array_equal(fallback.ends, exact.indptr[1:])
     assert np.array_equal(fallback.used, used)
-    tiny = padded_laplacian(pts, re, method="sd", box=box, block_capacity=np.ones_like(capacity))
+    tiny = padded_laplacian(pts, r_e, method="sd", box=box, block_capacity=np.ones_like(capacity))
     assert np.array_equal(tiny.data, exact.data)
 
 
 def test_bad_block_capacity_is_refused_naming_the_entry():
-    pts, box, re = _cloud(20, 2, False)
+    pts, box, r_e = _cloud(20, 2, False)
     blocks, n = (pts.shape[0] + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK, pts.shape[0]
     good = np.full(blocks, 100)
     for bad, message in ((np.full(blocks + 1, 100), "block_capacity"), (np.zeros(blocks), r"block_capacity\[0\] = 0"),
@@ -92,7 +92,7 @@ def test_bad_block_capacity_is_refused_naming_the_entry():
                          (np.full(blocks, np.nan), "block_capacity"), (np.ones(blocks, dtype=bool), "dtype bool"),
                          (np.full(blocks, 1e12), rf"integer in \[1, {ROWS_PER_BLOCK * n}\]")):
         with pytest.raises(InvalidArgumentError, match=message):
-            padded_laplacian(pts, re, method="sd", box=box, block_capacity=bad)
+            padded_laplacian(pts, r_e, method="sd", box=box, block_capacity=bad)
 
 
 def test_a_degenerate_neighbourhood_is_named_in_the_block_layout():

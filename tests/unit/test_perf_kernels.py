@@ -27,18 +27,18 @@ def _as_sets(indptr, indices):
 @pytest.mark.parametrize("grid", [(1, 1), (1, 4), (2, 4), (3, 8)])
 @pytest.mark.parametrize("dimension", [1, 2])
 @pytest.mark.parametrize("periodic", [False, True])
-@pytest.mark.parametrize("re", [0.03, 0.2, 0.45])
-def test_every_search_grid_finds_the_kdtree_neighbours(monkeypatch, grid, dimension, periodic, re):
-    monkeypatch.setattr(neighbours, "COLUMNS_PER_RE", grid[0])
-    monkeypatch.setattr(neighbours, "ROWS_PER_RE", grid[1])
+@pytest.mark.parametrize("r_e", [0.03, 0.2, 0.45])
+def test_every_search_grid_finds_the_kdtree_neighbours(monkeypatch, grid, dimension, periodic, r_e):
+    monkeypatch.setattr(neighbours, "COLUMNS_PER_R_E", grid[0])
+    monkeypatch.setattr(neighbours, "ROWS_PER_R_E", grid[1])
     rng = np.random.default_rng(17)
     pts = rng.random((300 if dimension == 2 else 100, dimension))
-    indptr, indices = neighbour_lists(pts, re, Box.unit(dimension, periodic))
+    indptr, indices = neighbour_lists(pts, r_e, Box.unit(dimension, periodic))
     tree = cKDTree(pts, boxsize=1.0 if periodic else None)
-    assert _as_sets(indptr, indices) == [set(p) - {i} for i, p in enumerate(tree.query_ball_point(pts, re))]
+    assert _as_sets(indptr, indices) == [set(p) - {i} for i, p in enumerate(tree.query_ball_point(pts, r_e))]
 
 
-def _reference_rows(pts, re, box, method):
+def _reference_rows(pts, r_e, box, method):
     """Dense PS/SD Laplacian and gradients, particle by particle with numpy (the seed's formulas)."""
     n, d = pts.shape
     lengths = box.lengths
@@ -47,20 +47,20 @@ def _reference_rows(pts, re, box, method):
     grad = np.zeros((d, n, n))
     kappa = np.full(n, np.nan)
     for i in range(n):
-        j = np.array(sorted(set(tree.query_ball_point(pts[i] - np.asarray(box.lower), re)) - {i}))
+        j = np.array(sorted(set(tree.query_ball_point(pts[i] - np.asarray(box.lower), r_e)) - {i}))
         delta = pts[j] - pts[i]
         for k in range(d):
             if box.periodic[k]:
                 delta[:, k] -= lengths[k] * np.round(delta[:, k] / lengths[k])
-        rho = np.sqrt((delta ** 2).sum(axis=1)) / re
+        rho = np.sqrt((delta ** 2).sum(axis=1)) / r_e
         w = np.where((rho > 0) & (rho < 1), 1.0 / np.where(rho > 0, rho, 1.0) - 1.0, 0.0)
         if method == "ps":
-            lap[i, j] = 2 * d / w.sum() * w / (rho * re) ** 2
+            lap[i, j] = 2 * d / w.sum() * w / (rho * r_e) ** 2
             for k in range(d):
-                grad[k, i, j] = d / w.sum() * w * delta[:, k] / (rho * re) ** 2
+                grad[k, i, j] = d / w.sum() * w * delta[:, k] / (rho * r_e) ** 2
         else:
-            x = delta[:, 0] / re
-            y = delta[:, 1] / re if d == 2 else np.zeros_like(x)
+            x = delta[:, 0] / r_e
+            y = delta[:, 1] / r_e if d == 2 else np.zeros_like(x)
             g2, g4 = w / rho ** 2, w / rho ** 4
             if d == 2:
                 tests = np.array([x * g2, y * g2, x * x * g4, x * y * g4, y * y * g4])
@@ -70,9 +70,9 @@ def _reference_rows(pts, re, box, method):
             cmat = tests @ moments.T
             inverse = np.linalg.inv(cmat)
             kappa[i] = np.linalg.cond(cmat, 1)
-            lap[i, j] = ((inverse[2] + inverse[4]) if d == 2 else inverse[1]) @ tests / re ** 2
+            lap[i, j] = ((inverse[2] + inverse[4]) if d == 2 else inverse[1]) @ tests / r_e ** 2
             for k in range(d):
-                grad[k, i, j] = inverse[k] @ tests / re
+                grad[k, i, j] = inverse[k] @ tests / r_e
         lap[i, i] = -lap[i].sum()
         for k in range(d):
             grad[k, i, i] = -grad[k, i].sum()
@@ -89,9 +89,9 @@ def test_assembly_matches_the_dense_reference(method, dimension, periodic):
         pts = np.clip(pts, 0.0, 1.0)
     box = Box.unit(dimension, periodic)
     pts = np.mod(pts, 1.0) if periodic else pts
-    re = 3.1 / side
-    ops = build_operators(pts, re, method=method, box=box)
-    lap, grad, kappa = _reference_rows(pts, re, box, method)
+    r_e = 3.1 / side
+    ops = build_operators(pts, r_e, method=method, box=box)
+    lap, grad, kappa = _reference_rows(pts, r_e, box, method)
     scale = np.abs(lap).max(axis=1, keepdims=True)
     np.testing.assert_allclose(ops.laplacian.toarray() / scale, lap / scale, rtol=0, atol=1e-12)
     for k in range(dimension):
@@ -102,7 +102,7 @@ def test_assembly_matches_the_dense_reference(method, dimension, periodic):
 
 
 def _sd_moment_matrix_of(x, y):
-    """The SD matrix of neighbours at (x, y) (in units of re, inside the unit disc)."""
+    """The SD matrix of neighbours at (x, y) (in units of r_e, inside the unit disc)."""
     rho = np.hypot(x, y)
     g2 = (1.0 / rho - 1.0) / rho ** 2
     g4 = g2 / rho ** 2
@@ -132,7 +132,7 @@ def test_block_inverse_of_the_sd_matrix_matches_lapack(angle):
 
 
 def test_a_nearly_collinear_neighbourhood_is_not_accepted_by_the_block_inverse():
-    """Seven neighbours within 8e-5 re of a line at 0.85 rad: the Schur complement loses its accuracy
+    """Seven neighbours within 8e-5 r_e of a line at 0.85 rad: the Schur complement loses its accuracy
     (unchecked, the block inverse gives kappa 1.1e8 against numpy's 3.9e14, |CG - I| = 6e3), so the
     residual test hands the matrix to the pivoted inverse (inf here: a pivot below 1e-14 of the norm)."""
     angle, spread = 0.8487947921838759, 8.279495436613306e-05
@@ -279,10 +279,10 @@ def test_interpolation_matches_all_pairs():
     positions = rng.random((900, 2))
     values = rng.standard_normal((900, 2))
     points = np.concatenate([rng.random((200, 2)), [[0.0, 0.0], [1.0, 0.5], [0.5, 1.0]]])
-    re = 0.09
-    got = interpolate_to_points(points, positions, values, re, (0.0, 0.0), (1.0, 1.0))
+    r_e = 0.09
+    got = interpolate_to_points(points, positions, values, r_e, (0.0, 0.0), (1.0, 1.0))
     dist = np.sqrt(((points[:, None, :] - positions[None, :, :]) ** 2).sum(axis=2))
-    w = np.where(dist < re, re / np.maximum(dist, 1e-9 * re) - 1.0, 0.0)
+    w = np.where(dist < r_e, r_e / np.maximum(dist, 1e-9 * r_e) - 1.0, 0.0)
     np.testing.assert_allclose(got, (w @ values) / w.sum(axis=1)[:, None], rtol=1e-12, atol=1e-14)
 
 

@@ -103,3 +103,22 @@ def test_docs_show_indented_equations_as_literal_blocks():
     conf["equations_as_literal_blocks"](None, "module", "m", None, {}, lines)
     assert lines == ["The shear,", "", "::", "", "    tau_w / nu = du/dn |_wall,", "", "with n the normal.", "",
                      "- a list", "", "  continued"]
+
+
+def test_no_name_in_the_package_reads_as_the_reynolds_number_and_the_radius():
+    """The influence radius is ``r_e`` (the seed's symbol); ``re`` would read as the Reynolds number,
+    which the package calls ``reynolds`` (``--re`` on the command line)."""
+    offenders = []
+    for path in sorted((ROOT / "src" / "partflow").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = []
+            if isinstance(node, ast.arg):
+                names = [node.arg]
+            elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+                names = [node.id]
+            elif isinstance(node, ast.Attribute):
+                names = [node.attr]
+            elif isinstance(node, ast.keyword) and node.arg:
+                names = [node.arg]
+            offenders += [f"{path.relative_to(ROOT)}:{node.lineno}" for name in names if name == "re"]
+    assert not offenders, offenders

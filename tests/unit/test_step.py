@@ -162,7 +162,7 @@ def test_particle_separation_samples_the_near_wall_rows_of_the_particles(method)
     walls = stepper.problem.walls
     # u = x - 2 + 5 y^2 on fluid and wall particles: linear in x, so the zero crossing of the row
     # y = dy/2 is exact under linear interpolation, at x = 2 - 5 (dy/2)^2; curved in y, which the
-    # weighted average smooths (its row is biased by O(re^2 u_yy))
+    # weighted average smooths (its row is biased by O(r_e^2 u_yy))
     for cloud in (state, walls):
         cloud.velocities[:] = np.c_[cloud.positions[:, 0] - 2.0 + 5.0 * cloud.positions[:, 1] ** 2,
                                     np.zeros(cloud.positions.shape[0])]

@@ -2,7 +2,7 @@
 
 phi_t = lap(phi) on the periodic unit square, phi(x, y, 0) = sin(2 pi x) sin(2 pi y), exact
 phi = exp(-8 pi^2 t) sin(2 pi x) sin(2 pi y). Particles: the perturbed lattice of the operator
-studies (seed 1), re = 3.1/n_C. Time stepping: forward Euler, phi^{n+1} = phi^n + dt L phi^n
+studies (seed 1), r_e = 3.1/n_C. Time stepping: forward Euler, phi^{n+1} = phi^n + dt L phi^n
 with the assembled PS or SD Laplacian L (the seed's explicit intermediate step), dt = C_D dx^2
 with dx = 1/n_C, shortened so that an integer number of steps ends at t = 0.1. Space and time
 are refined separately: the spatial error alone comes from the semi-discrete solution
@@ -41,14 +41,14 @@ from partflow.verification.studies.common import (
 )
 
 T_END = 0.1
-RE_FACTOR = 3.1
+R_E_FACTOR = 3.1
 #: A run counts as unstable when its error exceeds the size of the initial field.
 UNSTABLE_ERROR = 1.0
 
 
 def _laplacian(n_cells: int, alpha: float, method: str, seed: int):
     pts = perturbed_lattice(n_cells, alpha, seed, 2)
-    ops = build_operators(pts, RE_FACTOR / n_cells, method=method, box=Box.unit(2, True), gradient=False)
+    ops = build_operators(pts, R_E_FACTOR / n_cells, method=method, box=Box.unit(2, True), gradient=False)
     return pts, ops.laplacian
 
 
@@ -106,10 +106,10 @@ def spectral_stability_limit(n_cells: int, alpha: float, method: str, seed: int)
     return float(np.min(-2.0 * lam.real / np.abs(lam) ** 2))
 
 
-def _uniform_limit(re_factor: float, n_cells: int = 16) -> float:
-    """Forward-Euler C_D limit of the PS Laplacian on a uniform periodic lattice with re = re_factor dx."""
+def _uniform_limit(r_e_factor: float, n_cells: int = 16) -> float:
+    """Forward-Euler C_D limit of the PS Laplacian on a uniform periodic lattice with r_e = r_e_factor dx."""
     pts = perturbed_lattice(n_cells, 0.0, 0, 2)
-    lap = build_operators(pts, re_factor / n_cells, method="ps", box=Box.unit(2, True), gradient=False).laplacian
+    lap = build_operators(pts, r_e_factor / n_cells, method="ps", box=Box.unit(2, True), gradient=False).laplacian
     lam = np.linalg.eigvals(lap.toarray()).real / n_cells**2
     return float(2.0 / -lam.min())
 
@@ -202,7 +202,7 @@ def conduction(ctx: StudyContext) -> StudyResult:
     md = [
         "Problem: phi_t = lap(phi) on the periodic unit square, phi0 = sin(2 pi x) sin(2 pi y), exact "
         "phi = exp(-8 pi^2 t) phi0. Particles fixed on the perturbed lattice x = ((i-1) + alpha(xi - 0.5))/n_C "
-        f"(numpy `default_rng(seed)`, seeds {seeds}; errors are geometric means over them), re = {RE_FACTOR}/n_C; "
+        f"(numpy `default_rng(seed)`, seeds {seeds}; errors are geometric means over them), r_e = {R_E_FACTOR}/n_C; "
         "forward Euler with the assembled Laplacian, dt = C_D / n_C^2 rounded down to end exactly at t = 0.1. "
         "Error = discrete L2 norm at t = 0.1 divided by that of phi0. Columns PS and SD are the forward-Euler "
         "errors (the seed's quantity); 'spatial' is the semi-discrete error (exact time integration by "
@@ -210,11 +210,11 @@ def conduction(ctx: StudyContext) -> StudyResult:
         "'temporal' the distance between forward Euler and the semi-discrete solution. "
         "A blank entry is a run that blew up (a non-finite value or |phi| > 1e6 during the run).", "",
         f"**Why C_D = {cd_main} and not the seed's 1.0.** With dt = C_D dx^2 and dx the particle spacing, forward "
-        "Euler with these Laplacians is stable only below the limits in the last table (at re = 3.1 dx: "
+        "Euler with these Laplacians is stable only below the limits in the last table (at r_e = 3.1 dx: "
         f"{lim['PS C_D max'].min():.2f}-{lim['SD C_D max'].max():.2f}; "
         "on a uniform lattice "
-        f"{wide_support.iloc[0]:.2f} at re = 2.1 dx and {wide_support.iloc[-1]:.2f} at 6.1 dx). "
-        "The seed's runs at C_D = 1 and 2 are therefore not forward Euler with dt = C_D dx^2 at any usual re; "
+        f"{wide_support.iloc[0]:.2f} at r_e = 2.1 dx and {wide_support.iloc[-1]:.2f} at 6.1 dx). "
+        "The seed's runs at C_D = 1 and 2 are therefore not forward Euler with dt = C_D dx^2 at any usual r_e; "
         "the slides do not say which length or integrator defines their C_D. Studies a and b use C_D = 0.25, "
         "inside every limit; study c crosses it. The slides give neither the initial field nor the norm, "
         "so only the trends are comparable "
@@ -227,7 +227,7 @@ def conduction(ctx: StudyContext) -> StudyResult:
         + ", ".join(f"{k} {v:.2f}" for k, v in orders.items())
         + f"; the seed's (n_C = 16..64): PS {seed_orders['PS']:.2f}, SD {seed_orders['SD']:.2f}. "
         "Our PS converges faster than the seed's while our SD error is larger: with unstated initial data, "
-        "norm and re the magnitudes are not comparable, but the qualitative finding holds - SD's error is "
+        "norm and r_e the magnitudes are not comparable, but the qualitative finding holds - SD's error is "
         f"{a['PS spatial'].iloc[-1] / a['SD spatial'].iloc[-1]:.0f} times smaller than PS's at n_C = "
         f"{int(a.n_C.iloc[-1])}, and from alpha = 0.1 to 0.4 (table b) PS's spatial error grows "
         f"{b['PS spatial'].iloc[-1] / b['PS spatial'].iloc[1]:.1f}-fold against SD's "
@@ -247,4 +247,4 @@ def conduction(ctx: StudyContext) -> StudyResult:
     return StudyResult(name="conduction", report="conduction", title="Pure conduction (PS vs SD)",
                        markdown="\n".join(md), checks=checks,
                        tables={"vs_nc": a, "vs_alpha": b, "vs_cd": c, "stability": lim},
-                       parameters={"re_factor": RE_FACTOR, "seeds": seeds, "C_D": cd_main, "t_end": T_END})
+                       parameters={"r_e_factor": R_E_FACTOR, "seeds": seeds, "C_D": cd_main, "t_end": T_END})

@@ -5,7 +5,7 @@ Set-up (the slides give none of it; these are our choices, stated in the report)
   xi ~ U[0, 1) from ``numpy.random.default_rng(seed)`` (2-D: the same in each direction, an
   independent xi per particle and direction), wrapped into the box;
 * test function phi = sin(2 pi x) (1-D), phi = sin(2 pi x) sin(2 pi y) (2-D);
-* influence radius re = 3.1 / n_C (about 30 neighbours in 2-D), sensitivity over 2.1 and 4.1;
+* influence radius r_e = 3.1 / n_C (about 30 neighbours in 2-D), sensitivity over 2.1 and 4.1;
 * norm: discrete relative L2 over all particles, ||approx - exact||_2 / ||exact||_2.
 """
 
@@ -34,7 +34,7 @@ from partflow.verification.studies.common import (
     side_by_side,
 )
 
-RE_FACTOR = 3.1
+R_E_FACTOR = 3.1
 SENSITIVITY_RE = (2.1, 3.1, 4.1)
 MAIN_SEED = 1
 LEVELS = (8, 16, 32, 64, 128, 256)
@@ -48,7 +48,7 @@ def _columns(dimension: int) -> list[str]:
     return ["PS_phi_x", "PS_phi_y", "PS_lap", "SD_phi_x", "SD_phi_y", "SD_lap"]
 
 
-def operator_errors(dimension: int, n_cells: int, alpha: float, seed: int, re_factor: float) -> dict[str, float]:
+def operator_errors(dimension: int, n_cells: int, alpha: float, seed: int, r_e_factor: float) -> dict[str, float]:
     """Relative L2 errors of the PS and SD gradient and Laplacian of the test function."""
     pts = perturbed_lattice(n_cells, alpha, seed, dimension)
     box = Box.unit(dimension, periodic=True)
@@ -60,7 +60,7 @@ def operator_errors(dimension: int, n_cells: int, alpha: float, seed: int, re_fa
              "lap": -dimension * (2 * np.pi) ** 2 * phi}
     out: dict[str, float] = {}
     for method in ("ps", "sd"):
-        ops = build_operators(pts, re_factor / n_cells, method=method, box=box)
+        ops = build_operators(pts, r_e_factor / n_cells, method=method, box=box)
         grad = ops.apply_gradient(phi)
         lap_name = "phi_xx" if dimension == 1 else "lap"
         out[f"{method.upper()}_phi_x"] = relative_l2(grad[:, 0], exact["phi_x"])
@@ -89,9 +89,9 @@ def _bands(dimension: int) -> dict[str, tuple[float, float, str]]:
     return bands
 
 
-def _level_table(dimension: int, levels: tuple[int, ...], alpha: float, seed: int, re_factor: float,
+def _level_table(dimension: int, levels: tuple[int, ...], alpha: float, seed: int, r_e_factor: float,
                  ctx: StudyContext, label: str) -> pd.DataFrame:
-    rows = [{"n_C": n, **operator_errors(dimension, n, alpha, seed, re_factor)}
+    rows = [{"n_C": n, **operator_errors(dimension, n, alpha, seed, r_e_factor)}
             for n in ctx.cases(levels, label)]
     return pd.DataFrame(rows)
 
@@ -104,7 +104,7 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
     seeds = (1, 2, 3, 4, 5) if ctx.full else (1, 2)
     checks: list[Check] = []
 
-    nc = _level_table(dimension, LEVELS, 0.3, MAIN_SEED, RE_FACTOR, ctx, f"{dimension}-D vs n_C")
+    nc = _level_table(dimension, LEVELS, 0.3, MAIN_SEED, R_E_FACTOR, ctx, f"{dimension}-D vs n_C")
     orders = fitted_orders(nc, "n_C", cols, FINEST)
     seed_orders = fitted_orders(seed_nc, "n_C", cols, FINEST)
     for col, (low, high, why) in _bands(dimension).items():
@@ -115,13 +115,13 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
         checks.append(Check(name, "PS_phi_x stall level at n_C = 256 (alpha = 0.3)", stall, 1e-2, 2e-1,
                             "the stalled PS gradient error is the O(alpha) moment error times phi_x: O(1e-2..1e-1) "
                             "for alpha = 0.3 (seed: 4.07e-2, within a factor of 4 either way)"))
-    uniform = _level_table(dimension, LEVELS, 0.0, MAIN_SEED, RE_FACTOR, ctx, f"{dimension}-D uniform")
+    uniform = _level_table(dimension, LEVELS, 0.0, MAIN_SEED, R_E_FACTOR, ctx, f"{dimension}-D uniform")
     uniform_orders = fitted_orders(uniform, "n_C", cols, FINEST)
     for col in cols:
         checks.append(Check(name, f"order of {col}, alpha = 0", uniform_orders[col], 1.7, 2.3,
                             "on a uniform lattice odd moments vanish by symmetry: every operator is second order"))
 
-    alpha_rows = [{"alpha": a, **operator_errors(dimension, 128, a, MAIN_SEED, RE_FACTOR)}
+    alpha_rows = [{"alpha": a, **operator_errors(dimension, 128, a, MAIN_SEED, R_E_FACTOR)}
                   for a in ctx.cases(ALPHAS, f"{dimension}-D vs alpha")]
     by_alpha = pd.DataFrame(alpha_rows)
     lap = "PS_phi_xx" if dimension == 1 else "PS_lap"
@@ -140,20 +140,20 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
     for factor in ctx.cases(SENSITIVITY_RE, f"{dimension}-D sensitivity"):
         levels = tuple(n for n in LEVELS if factor / n < 0.5)
         for seed in seeds:
-            table = _level_table(dimension, levels, 0.3, seed, factor, ctx, f"re = {factor}, seed {seed}")
+            table = _level_table(dimension, levels, 0.3, seed, factor, ctx, f"r_e = {factor}, seed {seed}")
             o = fitted_orders(table, "n_C", cols, FINEST)
             inside = all(bands[c][0] <= o[c] <= bands[c][1] for c in bands)
-            sens_rows.append({"re*n_C": factor, "seed": seed, **{f"p({c})": o[c] for c in cols},
+            sens_rows.append({"r_e*n_C": factor, "seed": seed, **{f"p({c})": o[c] for c in cols},
                               **{f"{c} @128": float(table.loc[table.n_C == 128, c].iloc[0]) for c in cols},
                               "bands hold": "yes" if inside else "no"})
     sens = pd.DataFrame(sens_rows)
     failing = int((sens["bands hold"] == "no").sum())
-    checks.append(Check(name, "sensitivity cases (re, seed) outside the alpha = 0.3 bands", failing, 0, 0,
-                        "the seed's behaviour must not hinge on our choice of re or random seed"))
+    checks.append(Check(name, "sensitivity cases (r_e, seed) outside the alpha = 0.3 bands", failing, 0, 0,
+                        "the seed's behaviour must not hinge on our choice of r_e or random seed"))
 
     fig_nc = loglog_plot(ctx.figure_dir / f"{name}_vs_nc.png", nc.n_C.to_numpy(),
                          {c: nc[c].to_numpy() for c in cols}, xlabel="n_C", ylabel="relative L2 error",
-                         title=f"{dimension}-D operator error, alpha = 0.3, re = {RE_FACTOR}/n_C",
+                         title=f"{dimension}-D operator error, alpha = 0.3, r_e = {R_E_FACTOR}/n_C",
                          reference={c: seed_nc[c].to_numpy() for c in cols})
     fig_alpha = loglog_plot(ctx.figure_dir / f"{name}_vs_alpha.png", by_alpha.alpha.to_numpy(),
                             {c: by_alpha[c].to_numpy() for c in cols}, xlabel="alpha",
@@ -174,7 +174,7 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
     md = [
         f"Set-up: periodic unit {'interval' if dimension == 1 else 'square'}; x_i = ((i-1) + alpha (xi_i - 0.5))/n_C, "
         f"xi ~ U[0,1) from numpy `default_rng({MAIN_SEED})`{' independently per direction' if dimension == 2 else ''}; "
-        f"phi = sin(2 pi x){' sin(2 pi y)' if dimension == 2 else ''}; re = {RE_FACTOR}/n_C; "
+        f"phi = sin(2 pi x){' sin(2 pi y)' if dimension == 2 else ''}; r_e = {R_E_FACTOR}/n_C; "
         "error = relative discrete L2 norm over all particles; minimum-image distances (no boundary).",
         "", "### Error versus n_C (alpha = 0.3), ours beside the seed's", "",
         markdown_table(side_by_side(nc, seed_nc, "n_C", cols)), "",
@@ -185,8 +185,8 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
         "### Error versus alpha (n_C = 128), ours beside the seed's", "",
         markdown_table(side_by_side(by_alpha, seed_alpha, "alpha", cols)), "",
         f"![error vs alpha]({ctx.figure_link(fig_alpha)})", "",
-        f"### Sensitivity to re and the random seed (alpha = 0.3, orders over the finest {FINEST} levels "
-        "with re < 1/2)", "", markdown_table(sens, "{:.3g}"), "",
+        f"### Sensitivity to r_e and the random seed (alpha = 0.3, orders over the finest {FINEST} levels "
+        "with r_e < 1/2)", "", markdown_table(sens, "{:.3g}"), "",
         "### Checks", "", checks_table(checks), "",
         f"Comparison with the seed: the orders (the behaviour) are reproduced. The magnitudes are not: over "
         f"both tables our errors lie between {ratio_low:.2g} and {ratio_high:.2g} times the seed's (median "
@@ -200,7 +200,7 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
     return StudyResult(name=name, report="operators", title=f"{dimension}-D operator errors (PS vs SD)",
                        markdown="\n".join(md), checks=checks, tables={"vs_nc": nc, "vs_alpha": by_alpha,
                                                                         "sensitivity": sens},
-                       parameters={"re_factor": RE_FACTOR, "seed": MAIN_SEED, "seeds": seeds, "alpha": 0.3})
+                       parameters={"r_e_factor": R_E_FACTOR, "seed": MAIN_SEED, "seeds": seeds, "alpha": 0.3})
 
 
 @register("operators_1d", report="operators")

@@ -3,7 +3,7 @@
 Particles at x = 0, delta, 1 with Phi(0) = 0, Phi(1) = 1 and Phi(delta) = phi*; the PS and SD
 gradient and Laplacian at the middle particle are plotted against delta. Two data sets:
 linear data phi* = delta (exact gradient 1, Laplacian 0) and quadratic data phi* = delta^2
-(exact gradient 2 delta, Laplacian 2). re = 1.5 so both outer particles are neighbours.
+(exact gradient 2 delta, Laplacian 2). r_e = 1.5 so both outer particles are neighbours.
 """
 
 from __future__ import annotations
@@ -15,14 +15,14 @@ import pandas as pd
 from partflow.operators import Box, build_operators
 from partflow.verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register
 
-RE = 1.5
+R_E = 1.5
 DELTAS = np.round(np.linspace(0.05, 0.95, 19), 4)
 
 
 def three_point_operators(delta: float, phi_star: float, method: str) -> tuple[float, float]:
     """(gradient, Laplacian) at the particle x = delta of the cloud {0, delta, 1}."""
     pts = np.array([[0.0], [delta], [1.0]])
-    ops = build_operators(pts, RE, method=method, box=Box((0.0,), (1.0,), (False,)))
+    ops = build_operators(pts, R_E, method=method, box=Box((0.0,), (1.0,), (False,)))
     values = np.array([0.0, phi_star, 1.0])
     return float(ops.apply_gradient(values)[1, 0]), float(ops.apply_laplacian(values)[1])
 
@@ -54,7 +54,7 @@ def stencil(ctx: StudyContext) -> StudyResult:
             ax.set_xlabel("delta")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
-    fig.suptitle(f"Three-point stencil: Phi(0)=0, Phi(1)=1, Phi(delta)=phi*, re = {RE}")
+    fig.suptitle(f"Three-point stencil: Phi(0)=0, Phi(1)=1, Phi(delta)=phi*, r_e = {R_E}")
     fig.tight_layout()
     figure = ctx.figure_dir / "stencil_three_point.png"
     fig.savefig(figure, dpi=110)
@@ -81,7 +81,7 @@ def stencil(ctx: StudyContext) -> StudyResult:
     ]
     md = [
         "Particles at x = 0, delta, 1 (bounded interval, no periodicity), Phi(0) = 0, Phi(1) = 1, "
-        f"Phi(delta) = phi*; operators evaluated at the middle particle with re = {RE}.",
+        f"Phi(delta) = phi*; operators evaluated at the middle particle with r_e = {R_E}.",
         "Linear data phi* = delta has gradient 1 and Laplacian 0; quadratic data phi* = delta^2 has "
         "gradient 2 delta and Laplacian 2.", "",
         f"![three-point stencil]({ctx.figure_link(figure)})", "",
@@ -89,4 +89,4 @@ def stencil(ctx: StudyContext) -> StudyResult:
         checks_table(checks),
     ]
     return StudyResult(name="stencil", report="operators", title="Three-point stencil", markdown="\n".join(md),
-                       checks=checks, tables={"stencil": table}, parameters={"re": RE})
+                       checks=checks, tables={"stencil": table}, parameters={"r_e": R_E})

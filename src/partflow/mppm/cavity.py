@@ -4,7 +4,7 @@ Unit square, lid ``u = 1`` at ``y = 1``, walls at rest, ``Re = U L / nu`` (so ``
 ``rho = 1``, fluid at rest at ``t = 0``. The pressure mesh has ``cells x cells`` cells; fluid particles
 start on the lattice of ``cells * particles_per_cell`` particles per side (optionally jittered with
 an explicit seed); wall particles sit on the four walls at the same spacing (:mod:`walls`).
-The influence radius is ``re = support * h_p`` (``support = 3.1`` gives about 30 neighbours).
+The influence radius is ``r_e = support * h_p`` (``support = 3.1`` gives about 30 neighbours).
 """
 
 from __future__ import annotations

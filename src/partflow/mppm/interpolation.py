@@ -1,10 +1,10 @@
 """Particle-to-mesh and mesh-to-particle transfers of MPPM.
 
 * :func:`interpolate_to_points` - ``method="weighted"``: the seed's weighted interpolation (slide
-  "Pressure equation") ``u_e* = sum_p u_p* w(r_pe, re) / sum_p w(r_pe, re)``, used for face
+  "Pressure equation") ``u_e* = sum_p u_p* w(r_pe, r_e) / sum_p w(r_pe, r_e)``, used for face
   velocities and for sampling profiles; ``method="quadratic"``: a weighted least-squares quadratic
   with the same weight and radius (exact for quadratic fields), used by default for the velocity
-  of particles added into holes, where the weighted average's O(re^2) smoothing would act as an
+  of particles added into holes, where the weighted average's O(r_e^2) smoothing would act as an
   artificial viscosity each time a particle is replaced (see :class:`partflow.mppm.Settings`).
 * :func:`face_velocities` - ``u_e*`` on x-faces, ``v_n*`` on y-faces; closed faces (box walls and
   faces of blocked cells) take the wall's velocity.
@@ -30,23 +30,23 @@ from partflow.operators.neighbours import cell_list
 from partflow.validation import check_choice, check_finite_array, check_real
 
 
-def _weighted_columns(points: np.ndarray, values: np.ndarray, re: float, cells: CellList,
+def _weighted_columns(points: np.ndarray, values: np.ndarray, r_e: float, cells: CellList,
                       out: np.ndarray) -> None:
     """Each column of ``values`` (``(n, k)``, sorted as ``cells``) by the seed's weighted average into
     ``out[:, k]`` (one kernel call per column)."""
     for k in range(values.shape[1]):
-        weighted_interpolation(points, np.ascontiguousarray(values[:, k]), re, cells, out[:, k])
+        weighted_interpolation(points, np.ascontiguousarray(values[:, k]), r_e, cells, out[:, k])
 
 
-def _quadratic_columns(points: np.ndarray, values: np.ndarray, re: float, cells: CellList,
+def _quadratic_columns(points: np.ndarray, values: np.ndarray, r_e: float, cells: CellList,
                        out: np.ndarray) -> None:
     """The weighted least-squares quadratic of ``values`` (``(n, 1)`` or ``(n, 2)``, sorted as ``cells``):
     the kernel fits two columns with one moment matrix (a single column is padded with zeros)."""
     if values.shape[1] == 2:
-        quadratic_interpolation(points, values, re, cells, out)
+        quadratic_interpolation(points, values, r_e, cells, out)
         return
     both = np.empty((points.shape[0], 2))
-    quadratic_interpolation(points, np.c_[values, np.zeros_like(values)], re, cells, both)
+    quadratic_interpolation(points, np.c_[values, np.zeros_like(values)], r_e, cells, both)
     out[:, 0] = both[:, 0]
 
 
@@ -62,7 +62,7 @@ def cell_grid(lower: tuple[float, float], upper: tuple[float, float],
     return low, float(max(lengths[0] / ncx, lengths[1] / ncy)), ncx, ncy
 
 
-def _checked_cloud(positions: np.ndarray, values: np.ndarray, re: float, lower: tuple[float, float],
+def _checked_cloud(positions: np.ndarray, values: np.ndarray, r_e: float, lower: tuple[float, float],
                    upper: tuple[float, float], pairs: bool = False) -> tuple[CellList, np.ndarray]:
     """``(cell list of the particles, values as (n, k) in its sorted order)``; ``values`` of shape
     ``(n,)`` (k = 1, unless ``pairs``) or ``(n, 2)``."""
@@ -72,31 +72,31 @@ def _checked_cloud(positions: np.ndarray, values: np.ndarray, re: float, lower: 
             pairs and vals.ndim != 2):
         wanted = f"({pos.shape[0]}, 2)" if pairs else f"({pos.shape[0]},) or ({pos.shape[0]}, 2)"
         raise InvalidArgumentError(f"values has shape {vals.shape}, expected {wanted}")
-    cells = cell_list(pos, re, Box(tuple(lower), tuple(upper), (False, False)))
+    cells = cell_list(pos, r_e, Box(tuple(lower), tuple(upper), (False, False)))
     return cells, np.take(vals.reshape(vals.shape[0], -1), cells.order, axis=0)
 
 
-def _check_covered(points: np.ndarray, out: np.ndarray, re: float) -> None:
-    """A NaN in ``out`` (one value per point) marks a point without particles within ``re``."""
+def _check_covered(points: np.ndarray, out: np.ndarray, r_e: float) -> None:
+    """A NaN in ``out`` (one value per point) marks a point without particles within ``r_e``."""
     missing = np.isnan(out)
     if missing.any():
         bad = int(np.flatnonzero(missing)[0])
-        raise InvalidArgumentError(f"point {tuple(points[bad])} has no particle within re = {re:g}; "
+        raise InvalidArgumentError(f"point {tuple(points[bad])} has no particle within r_e = {r_e:g}; "
                                    "the cloud has a hole larger than the influence radius")
 
 
-def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.ndarray, re: float,
+def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.ndarray, r_e: float,
                           lower: tuple[float, float], upper: tuple[float, float],
                           method: str = "weighted") -> np.ndarray:
-    """``values`` (``(n,)`` or ``(n, 2)``) of the particles within ``re`` interpolated to each point,
+    """``values`` (``(n,)`` or ``(n, 2)``) of the particles within ``r_e`` interpolated to each point,
     by the seed's weighted average (``method="weighted"``) or the weighted least-squares quadratic
     (``"quadratic"``; where its moment matrix is singular, e.g. fewer than six particles in reach, the
     weighted average).
 
-    Raises :class:`InvalidArgumentError` if a point has no particle within ``re``.
+    Raises :class:`InvalidArgumentError` if a point has no particle within ``r_e``.
     """
     kernel = INTERPOLATIONS[check_choice("method", method, tuple(INTERPOLATIONS))]
-    radius = check_real("re", re, low=0.0, low_open=True)
+    radius = check_real("r_e", r_e, low=0.0, low_open=True)
     pts = check_finite_array("points", points, ndim=2, shape=(None, 2))
     cells, sorted_values = _checked_cloud(positions, values, radius, lower, upper)
     out = np.empty((pts.shape[0], sorted_values.shape[1]))
@@ -105,7 +105,7 @@ def interpolate_to_points(points: np.ndarray, positions: np.ndarray, values: np.
     return out[:, 0] if np.ndim(values) == 1 else out
 
 
-def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.ndarray, re: float,
+def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.ndarray, r_e: float,
                     closed_u: np.ndarray, closed_v: np.ndarray,
                     method: str = "weighted") -> tuple[np.ndarray, np.ndarray]:
     """``(u_face, v_face)`` from particle velocities (:func:`interpolate_to_points` by ``method``:
@@ -115,7 +115,7 @@ def face_velocities(mesh: PressureMesh, positions: np.ndarray, velocities: np.nd
     each closed face (their entries on open faces are ignored).
     """
     kernel = INTERPOLATIONS[check_choice("method", method, tuple(INTERPOLATIONS))]
-    radius = check_real("re", re, low=0.0, low_open=True)
+    radius = check_real("r_e", r_e, low=0.0, low_open=True)
     points, open_x, open_y = mesh.open_face_points
     count_x = int(open_x.sum())
     cells, sorted_values = _checked_cloud(positions, velocities, radius, mesh.lower, mesh.upper, pairs=True)

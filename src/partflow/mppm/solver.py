@@ -16,8 +16,8 @@ One step from ``(r^n, u^n)``:
    A particle added into a hole takes the quadratic least-squares interpolation of its
    neighbours (``Settings.refill_interpolation``): holes open and are refilled all the time in a
    shear flow (in the 128^2 cavity at Re 1000 about 2 % of the particles are replaced per step), and
-   the weighted average's smoothing, ``~ c re^2 lap(u)`` per replacement, would act as an
-   artificial viscosity of that many replacements per unit time times ``c re^2``.
+   the weighted average's smoothing, ``~ c r_e^2 lap(u)`` per replacement, would act as an
+   artificial viscosity of that many replacements per unit time times ``c r_e^2``.
 
 The steady residual is ``max |u_face(t) - u_face(t - T)| / T`` on the projected (divergence-free)
 face field over windows of ``T = steady_window`` time units (particle velocities change along paths
@@ -96,7 +96,7 @@ class Problem:
 
     @property
     def influence_radius(self) -> float:
-        """``re = support * h_p``."""
+        """``r_e = support * h_p``."""
         return self.support * self.spacing
 
 

@@ -27,7 +27,7 @@ behind the step, by linear interpolation; ``x4 < x < x5``: the separated region 
 (Armaly's notation), where it appears. :func:`separation_lengths` reads these rows from the projected
 face field; :func:`particle_separation_lengths` samples the particle velocities at the same points
 with the quadratic least-squares interpolation. The face field is the seed's weighted average over
-``re = 3.1 h_p``, which next to a wall is one-sided and biased towards the faster interior (17 %
+``r_e = 3.1 h_p``, which next to a wall is one-sided and biased towards the faster interior (17 %
 high at the first face of a lattice in Poiseuille flow), so the particle sample is the measurement
 of the MPPM solution; both are reported.
 """

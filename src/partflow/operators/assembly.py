@@ -28,7 +28,7 @@ from partflow.validation import check_choice, check_finite_array, check_real
 
 METHODS = ("ps", "sd")
 #: Largest accepted 1-norm condition number of the scaled SD moment matrix. On periodic
-#: perturbed lattices (alpha <= 0.9, re = 2.1..4.1 spacings) it stays below 2e4 (measured in
+#: perturbed lattices (alpha <= 0.9, r_e = 2.1..4.1 spacings) it stays below 2e4 (measured in
 #: tests/unit/test_operators.py); one-sided corner neighbourhoods of bounded lattices reach
 #: about 4e7 at alpha ~ 0.8. At 1e8 round-off (eps * kappa ~ 1e-8) starts to corrupt the
 #: coefficients, so larger values are rejected as ill-conditioned.
@@ -45,7 +45,7 @@ class ParticleOperators:
     """
 
     method: str
-    re: float
+    r_e: float
     laplacian: sp.csr_matrix | None
     gradient: tuple[sp.csr_matrix, ...] | None
     neighbour_count: np.ndarray
@@ -73,17 +73,17 @@ def _check_field(values: object, n: int, allow_columns: bool = True) -> np.ndarr
     return field
 
 
-def _check_spacing(re: float, pts: np.ndarray, box: Box) -> None:
-    """``re`` must exceed the mean particle spacing (box measure / n)^(1/d)."""
+def _check_spacing(r_e: float, pts: np.ndarray, box: Box) -> None:
+    """``r_e`` must exceed the mean particle spacing (box measure / n)^(1/d)."""
     spacing = float((np.prod(box.lengths) / pts.shape[0]) ** (1.0 / box.dimension))
-    if re <= spacing:
+    if r_e <= spacing:
         raise InvalidArgumentError(
-            f"re = {re:g} is not larger than the mean particle spacing {spacing:g}; "
+            f"r_e = {r_e:g} is not larger than the mean particle spacing {spacing:g}; "
             f"allowed range ({spacing:g}, inf) (typically 2 to 4 spacings)")
 
 
 def _raise_degenerate(status: np.ndarray, pts: np.ndarray, counts: np.ndarray, method: str,
-                      condition: np.ndarray | None, max_condition: float, re: float) -> None:
+                      condition: np.ndarray | None, max_condition: float, r_e: float) -> None:
     bad = np.flatnonzero(status != STATUS_OK)
     if bad.size == 0:
         return
@@ -91,12 +91,12 @@ def _raise_degenerate(status: np.ndarray, pts: np.ndarray, counts: np.ndarray, m
     position = tuple(float(v) for v in pts[i])
     d = pts.shape[1]
     needed = 1 if method == "ps" else (2 if d == 1 else 5)
-    where = f"particle {i} at {position} ({int(counts[i])} neighbours within re = {re:g})"
+    where = f"particle {i} at {position} ({int(counts[i])} neighbours within r_e = {r_e:g})"
     more = f"; {bad.size - 1} other particle(s) are degenerate too" if bad.size > 1 else ""
     kappa = None if condition is None else float(condition[i])
     if status[i] == STATUS_TOO_FEW_NEIGHBOURS:
         message = (f"{where}: {method.upper()} in {d}-D needs at least {needed} neighbour(s) at distance "
-                   f"0 < r < re{more}")
+                   f"0 < r < r_e{more}")
     else:
         message = (f"{where}: the SD moment matrix is singular or ill-conditioned, 1-norm condition "
                    f"number {kappa:.3g} > max_condition = {max_condition:.3g}{more}")
@@ -104,14 +104,14 @@ def _raise_degenerate(status: np.ndarray, pts: np.ndarray, counts: np.ndarray, m
                                        neighbour_count=int(counts[i]), condition_number=kappa)
 
 
-def _checked_inputs(positions: object, re: object, method: object, box: object,
+def _checked_inputs(positions: object, r_e: object, method: object, box: object,
                     max_condition: object) -> tuple[str, np.ndarray, float, float]:
-    """``(method, positions as a checked (n, d) array, re, max_condition)`` of an assembly call."""
+    """``(method, positions as a checked (n, d) array, r_e, max_condition)`` of an assembly call."""
     chosen = check_choice("method", method, METHODS)
     if not isinstance(box, Box):
         raise InvalidArgumentError(f"box must be a partflow.operators.Box, got {type(box).__name__}")
     pts = _check_cloud(positions, box, minimum=2)
-    radius = _check_radius(re, box)
+    radius = _check_radius(r_e, box)
     _check_spacing(radius, pts, box)
     return chosen, pts, radius, check_real("max_condition", max_condition, low=1.0)
 
@@ -156,7 +156,7 @@ def _exact_assembly(method: str, positions: object, pts: np.ndarray, radius: flo
     return counts, op_indptr, op_indices, lap_data, grad_data, condition
 
 
-def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
+def build_operators(positions: np.ndarray, r_e: float, *, method: str, box: Box,
                     laplacian: bool = True, gradient: bool = True,
                     max_condition: float = DEFAULT_MAX_CONDITION) -> ParticleOperators:
     """Assemble the PS or SD gradient and Laplacian of the cloud ``positions`` (shape ``(n, d)``).
@@ -170,7 +170,7 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
     Raises :class:`DegenerateNeighbourhoodError` naming the first particle whose neighbourhood
     cannot support the operator, and :class:`InvalidArgumentError` for bad arguments.
     """
-    chosen, pts, radius, kappa_max = _checked_inputs(positions, re, method, box, max_condition)
+    chosen, pts, radius, kappa_max = _checked_inputs(positions, r_e, method, box, max_condition)
     for flag, value in (("laplacian", laplacian), ("gradient", gradient)):
         if not isinstance(value, bool | np.bool_):
             raise InvalidArgumentError(f"{flag} must be True or False, got {value!r}")
@@ -187,7 +187,7 @@ def build_operators(positions: np.ndarray, re: float, *, method: str, box: Box,
         matrices.append(sp.csr_matrix((data, *structure), shape=(n, n)))
     lap_matrix = matrices.pop(0) if laplacian else None
     return ParticleOperators(
-        method=chosen, re=radius, laplacian=lap_matrix,
+        method=chosen, r_e=radius, laplacian=lap_matrix,
         gradient=tuple(matrices) if gradient else None,
         neighbour_count=counts, condition_number=condition)
 
@@ -237,9 +237,9 @@ def _checked_capacity(block_capacity: object, blocks_count: int, n: int) -> np.n
     return capacity.astype(np.int64)
 
 
-def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box, block_capacity: np.ndarray | None,
+def padded_laplacian(positions: np.ndarray, r_e: float, *, method: str, box: Box, block_capacity: np.ndarray | None,
                      max_condition: float = DEFAULT_MAX_CONDITION) -> PaddedLaplacian:
-    """The Laplacian of ``build_operators(positions, re, method=method, box=box, gradient=False)``
+    """The Laplacian of ``build_operators(positions, r_e, method=method, box=box, gradient=False)``
     assembled without its counting pass, for a caller that rebuilds it every step (the MPPM solver).
 
     Rows go in blocks of :data:`ROWS_PER_BLOCK`; block ``b`` may fill ``block_capacity[b]`` entries,
@@ -250,7 +250,7 @@ def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box,
     block does not fit, the exact two-pass assembly is used (no padding) and ``used`` is taken from
     it. Errors as :func:`build_operators`.
     """
-    chosen, pts, radius, kappa_max = _checked_inputs(positions, re, method, box, max_condition)
+    chosen, pts, radius, kappa_max = _checked_inputs(positions, r_e, method, box, max_condition)
     n, blocks_count = pts.shape[0], (pts.shape[0] + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK
     cells = cell_list(pts, radius, box)
     if block_capacity is not None:
@@ -272,35 +272,35 @@ def padded_laplacian(positions: np.ndarray, re: float, *, method: str, box: Box,
     return PaddedLaplacian(op_indptr[:-1], op_indptr[1:], op_indices, lap_data, used)
 
 
-def _apply(positions: np.ndarray, values: np.ndarray, re: float, method: str, box: Box | None,
+def _apply(positions: np.ndarray, values: np.ndarray, r_e: float, method: str, box: Box | None,
            which: str) -> np.ndarray:
     pts = check_finite_array("positions", positions, ndim=2)
-    radius = check_real("re", re, low=0.0, low_open=True)
+    radius = check_real("r_e", r_e, low=0.0, low_open=True)
     region = box if box is not None else Box.enclosing(pts, margin=radius)
-    ops = build_operators(pts, re, method=method, box=region,
+    ops = build_operators(pts, r_e, method=method, box=region,
                           laplacian=which == "laplacian", gradient=which == "gradient")
     return ops.apply_laplacian(values) if which == "laplacian" else ops.apply_gradient(values)
 
 
-def particle_smoothing_laplacian(positions: np.ndarray, values: np.ndarray, re: float,
+def particle_smoothing_laplacian(positions: np.ndarray, values: np.ndarray, r_e: float,
                                  box: Box | None = None) -> np.ndarray:
     """PS Laplacian of ``values`` at every particle (builds the operator once and applies it)."""
-    return _apply(positions, values, re, "ps", box, "laplacian")
+    return _apply(positions, values, r_e, "ps", box, "laplacian")
 
 
-def particle_smoothing_gradient(positions: np.ndarray, values: np.ndarray, re: float,
+def particle_smoothing_gradient(positions: np.ndarray, values: np.ndarray, r_e: float,
                                 box: Box | None = None) -> np.ndarray:
     """PS gradient of ``values``, shape ``(n, d)``."""
-    return _apply(positions, values, re, "ps", box, "gradient")
+    return _apply(positions, values, r_e, "ps", box, "gradient")
 
 
-def smoothing_difference_laplacian(positions: np.ndarray, values: np.ndarray, re: float,
+def smoothing_difference_laplacian(positions: np.ndarray, values: np.ndarray, r_e: float,
                                    box: Box | None = None) -> np.ndarray:
     """SD Laplacian of ``values`` at every particle."""
-    return _apply(positions, values, re, "sd", box, "laplacian")
+    return _apply(positions, values, r_e, "sd", box, "laplacian")
 
 
-def smoothing_difference_gradient(positions: np.ndarray, values: np.ndarray, re: float,
+def smoothing_difference_gradient(positions: np.ndarray, values: np.ndarray, r_e: float,
                                   box: Box | None = None) -> np.ndarray:
     """SD gradient of ``values``, shape ``(n, d)``."""
-    return _apply(positions, values, re, "sd", box, "gradient")
+    return _apply(positions, values, r_e, "sd", box, "gradient")

@@ -41,58 +41,58 @@ def _check_cloud(positions: object, box: Box, minimum: int = 1) -> np.ndarray:
     return pts
 
 
-def _check_radius(re: object, box: Box) -> float:
-    radius = check_real("re", re, low=0.0, low_open=True)
+def _check_radius(r_e: object, box: Box) -> float:
+    radius = check_real("r_e", r_e, low=0.0, low_open=True)
     for k in range(box.dimension):
         if box.periodic[k] and radius >= 0.5 * box.lengths[k]:
             raise InvalidArgumentError(
-                f"re = {radius:g} must be below half the period {0.5 * box.lengths[k]:g} in periodic direction {k}")
+                f"r_e = {radius:g} must be below half the period {0.5 * box.lengths[k]:g} in periodic direction {k}")
     return radius
 
 
-def _cells_per_dim(box: Box, re: float, count: int) -> np.ndarray:
-    """Cells of side >= re per direction (the cells of :func:`spatial_order`), capped at about one
+def _cells_per_dim(box: Box, r_e: float, count: int) -> np.ndarray:
+    """Cells of side >= r_e per direction (the cells of :func:`spatial_order`), capped at about one
     particle per cell.
 
     Larger cells are always correct (only more candidates are scanned); the cap keeps the cell
-    table O(n) however small re is.
+    table O(n) however small r_e is.
     """
     cap = max(1, int(np.ceil(count ** (1.0 / box.dimension))))
-    return np.minimum(np.maximum(1.0, np.floor(box.lengths / re)), cap).astype(np.int64)
+    return np.minimum(np.maximum(1.0, np.floor(box.lengths / r_e)), cap).astype(np.int64)
 
 
-#: Neighbour-search cells per re: columns (x) at least re wide, so a query scans three of them,
-#: and rows (y) about re/4 high, so the run it scans in each column hugs the disc of radius re
+#: Neighbour-search cells per r_e: columns (x) at least r_e wide, so a query scans three of them,
+#: and rows (y) about r_e/4 high, so the run it scans in each column hugs the disc of radius r_e
 #: (about 57 candidates for 30 neighbours; see :mod:`partflow.operators.impl.neighbour_kernels`).
-COLUMNS_PER_RE = 1
-ROWS_PER_RE = 4
+COLUMNS_PER_R_E = 1
+ROWS_PER_R_E = 4
 
 
-def _search_grid(box: Box, re: float, count: int) -> np.ndarray:
-    """Cells per direction of the neighbour-search grid: columns of width >= re/COLUMNS_PER_RE and
-    (2-D) rows of height >= re/ROWS_PER_RE, capped at about 2 cells per particle (any size is
-    correct; the cap keeps the cell table O(n) however small re is)."""
+def _search_grid(box: Box, r_e: float, count: int) -> np.ndarray:
+    """Cells per direction of the neighbour-search grid: columns of width >= r_e/COLUMNS_PER_R_E and
+    (2-D) rows of height >= r_e/ROWS_PER_R_E, capped at about 2 cells per particle (any size is
+    correct; the cap keeps the cell table O(n) however small r_e is)."""
     side = max(1, int(np.ceil(count ** (1.0 / box.dimension))))
-    per_re = np.array([COLUMNS_PER_RE, ROWS_PER_RE][: box.dimension], dtype=float)
+    per_r_e = np.array([COLUMNS_PER_R_E, ROWS_PER_R_E][: box.dimension], dtype=float)
     caps = np.array([side, 2 * side][: box.dimension], dtype=float)
-    return np.minimum(np.maximum(1.0, np.floor(box.lengths * per_re / re)), caps).astype(np.int64)
+    return np.minimum(np.maximum(1.0, np.floor(box.lengths * per_r_e / r_e)), caps).astype(np.int64)
 
 
-def cell_list(points: np.ndarray, re: float, box: Box) -> CellList:
+def cell_list(points: np.ndarray, r_e: float, box: Box) -> CellList:
     """The neighbour-search cell list of ``points`` (already checked by :func:`_check_cloud`) for
-    queries of radius ``re``; shared by the operator kernels and the MPPM interpolation."""
+    queries of radius ``r_e``; shared by the operator kernels and the MPPM interpolation."""
     return build_cell_list(points, np.asarray(box.lower), box.lengths, np.asarray(box.periodic),
-                           _search_grid(box, re, points.shape[0]))
+                           _search_grid(box, r_e, points.shape[0]))
 
 
-def neighbour_lists(positions: np.ndarray, re: float, box: Box) -> tuple[np.ndarray, np.ndarray]:
-    """Neighbours of every particle within distance ``re`` (self excluded), as CSR arrays.
+def neighbour_lists(positions: np.ndarray, r_e: float, box: Box) -> tuple[np.ndarray, np.ndarray]:
+    """Neighbours of every particle within distance ``r_e`` (self excluded), as CSR arrays.
 
     Returns ``(indptr, indices)``: the neighbours of particle ``i`` are
     ``indices[indptr[i]:indptr[i+1]]``. Periodic directions use the minimum image.
     """
     pts = _check_cloud(positions, box)
-    radius = _check_radius(re, box)
+    radius = _check_radius(r_e, box)
     return neighbour_csr(pts, radius, np.asarray(box.lower), box.lengths,
                          np.asarray(box.periodic), _search_grid(box, radius, pts.shape[0]))
 

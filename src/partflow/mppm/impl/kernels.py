@@ -3,12 +3,12 @@ bilinear pressure gradient.
 
 Interpolation (seed slide "Pressure equation", facial velocity interpolation):
 
-    f(x) = sum_p f_p w(|x_p - x|, re) / sum_p w(|x_p - x|, re),   w(r, re) = re/r - 1 (r < re).
+    f(x) = sum_p f_p w(|x_p - x|, r_e) / sum_p w(|x_p - x|, r_e),   w(r, r_e) = r_e/r - 1 (r < r_e).
 
 :func:`quadratic_interpolation` fits ``f ~ c . (1, dx, dy, dx^2, dx dy, dy^2)`` by weighted least
 squares with the same weight and returns ``c_0`` (exact for quadratic fields).
 
-``w`` is singular at r = 0; distances are floored at ``1e-9 re`` so a particle sitting on the
+``w`` is singular at r = 0; distances are floored at ``1e-9 r_e`` so a particle sitting on the
 point dominates instead of dividing by zero. Each point scans the particles of the neighbour-search
 cell list (:func:`partflow.operators.impl.neighbour_kernels.candidate_ranges`); the close-pair test
 of particle management uses a plain cell list of side ``>=`` the minimum distance. Slots that start
@@ -48,7 +48,7 @@ def bin_particles(positions, lower, cell_size, ncx, ncy):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath={"reassoc"})
-def _slice_sums(sorted_positions, values, first, end, ox, oy, re, floor):
+def _slice_sums(sorted_positions, values, first, end, ox, oy, r_e, floor):
     """``(sum w, sum w f)`` over the sorted particles ``first:end`` at offset ``(ox, oy)`` from the
     point (a loop without stores, so its sums run in SIMD lanes reproducibly)."""
     wsum = 0.0
@@ -57,7 +57,7 @@ def _slice_sums(sorted_positions, values, first, end, ox, oy, re, floor):
         dx = sorted_positions[np.uint64(0), s] + ox
         dy = sorted_positions[np.uint64(1), s] + oy
         dist = np.sqrt(dx * dx + dy * dy)
-        w = re / max(dist, floor) - 1.0 if dist < re else 0.0
+        w = r_e / max(dist, floor) - 1.0 if dist < r_e else 0.0
         wsum += w
         acc += w * values[s]
     return wsum, acc
@@ -71,13 +71,13 @@ def _slice_scratch(reach, cells):
 
 
 @nb.njit(cache=True, parallel=True)
-def weighted_interpolation(points, values, re, cells, out):
-    """``out[m] = sum_p f_p w_pm / sum_p w_pm`` over the particles within re of ``points[m]``
+def weighted_interpolation(points, values, r_e, cells, out):
+    """``out[m] = sum_p f_p w_pm / sum_p w_pm`` over the particles within r_e of ``points[m]``
     (NaN if there is none), for one component: ``cells`` is the cell list of the particles and
     ``values`` (``(n,)``) is in its sorted order. One component per call, because each face of the
     pressure mesh needs only its normal velocity."""
-    floor = 1e-9 * re
-    reach = reach_of(re, cells)
+    floor = 1e-9 * r_e
+    reach = reach_of(r_e, cells)
     sorted_positions = cells.sorted_positions
     m = points.shape[0]
     for ch in nb.prange((m + CHUNK - 1) // CHUNK):
@@ -89,7 +89,7 @@ def weighted_interpolation(points, values, re, cells, out):
             acc = 0.0
             for r in range(candidate_ranges(x, y, reach, cells, ranges, shifts)):
                 w, a = _slice_sums(sorted_positions, values, ranges[r, 0], ranges[r, 1], shifts[r, 0] - x,
-                                   shifts[r, 1] - y, re, floor)
+                                   shifts[r, 1] - y, r_e, floor)
                 wsum += w
                 acc += a
             out[q] = acc / wsum if wsum > 0.0 else np.nan
@@ -147,18 +147,18 @@ def _constant_term(moment, rhs):
 
 
 @nb.njit(cache=True, parallel=True)
-def quadratic_interpolation(points, values, re, cells, out):
-    """Weighted least-squares fit of a quadratic to the particles within re of each point:
+def quadratic_interpolation(points, values, r_e, cells, out):
+    """Weighted least-squares fit of a quadratic to the particles within r_e of each point:
 
-        min_c sum_p w(r_pm, re) (f_p - c . b(x_p - x_m))^2,   b = (1, dx, dy, dx^2, dx dy, dy^2)/re^k,
+        min_c sum_p w(r_pm, r_e) (f_p - c . b(x_p - x_m))^2,   b = (1, dx, dy, dx^2, dx dy, dy^2)/r_e^k,
 
-    ``out[m] = c_0`` (exact for quadratic fields, error O(re^3) instead of the weighted average's
-    O(re^2) smoothing). Points whose moment matrix is (numerically) singular (:func:`_constant_term`)
-    take the weighted average; NaN if no particle lies within re. The fit is not bounded by the
+    ``out[m] = c_0`` (exact for quadratic fields, error O(r_e^3) instead of the weighted average's
+    O(r_e^2) smoothing). Points whose moment matrix is (numerically) singular (:func:`_constant_term`)
+    take the weighted average; NaN if no particle lies within r_e. The fit is not bounded by the
     neighbours' values: next to a jump in the data (the lid corners) it can overshoot them."""
-    floor = 1e-9 * re
-    inv_re = 1.0 / re
-    reach = reach_of(re, cells)
+    floor = 1e-9 * r_e
+    inv_r_e = 1.0 / r_e
+    reach = reach_of(r_e, cells)
     sorted_positions = cells.sorted_positions
     m = points.shape[0]
     for ch in nb.prange((m + CHUNK - 1) // CHUNK):
@@ -176,10 +176,10 @@ def quadratic_interpolation(points, values, re, cells, out):
                     dx = sorted_positions[0, s] + shifts[r, 0] - x
                     dy = sorted_positions[1, s] + shifts[r, 1] - y
                     dist = np.sqrt(dx * dx + dy * dy)
-                    if dist >= re:
+                    if dist >= r_e:
                         continue
-                    w = re / max(dist, floor) - 1.0
-                    _quadratic_basis(dx * inv_re, dy * inv_re, basis)
+                    w = r_e / max(dist, floor) - 1.0
+                    _quadratic_basis(dx * inv_r_e, dy * inv_r_e, basis)
                     for a in range(QUADRATIC_TERMS):
                         wa = w * basis[a]
                         rhs[a, 0] += wa * values[s, 0]

@@ -2,14 +2,14 @@
 
 Particles are binned by a counting sort into ``ncx x ncy`` cells numbered column by column
 (``c = cx * ncy + cy``; 1-D: ``ncy = 1``); the grid of :func:`partflow.operators.neighbours._search_grid`
-has columns at least re wide and rows about re/4 high. A query point at ``(x, y)`` scans the
-columns within re of it and, in each, only the run of rows that the disc of radius re crosses:
-with ``g`` the x-gap to the column, the rows that meet ``[y - e, y + e]``, ``e = sqrt(re^2 - g^2)``.
+has columns at least r_e wide and rows about r_e/4 high. A query point at ``(x, y)`` scans the
+columns within r_e of it and, in each, only the run of rows that the disc of radius r_e crosses:
+with ``g`` the x-gap to the column, the rows that meet ``[y - e, y + e]``, ``e = sqrt(r_e^2 - g^2)``.
 Such a run is one contiguous slice of the sorted particles (two or three when it wraps a periodic
 direction), so the scan visits about 1.9x the neighbours in three slices, instead of the 2.9x
-of a 3 x 3 block of cells of side re in nine. Periodic directions use the
+of a 3 x 3 block of cells of side r_e in nine. Periodic directions use the
 minimum image: each wrapped column or run comes with the shift (+-length) that is added to its
-particles' coordinate, and since re < length/2 at most one image of a particle lies within re.
+particles' coordinate, and since r_e < length/2 at most one image of a particle lies within r_e.
 Output is CSR (``indptr``, ``indices``), self excluded, neighbours in scan order.
 """
 
@@ -20,8 +20,8 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
-#: Relative and absolute (times the coordinate scale) widening of re when choosing the cells to
-#: scan, so that round-off in the coordinates can never drop a particle that passes r^2 <= re^2.
+#: Relative and absolute (times the coordinate scale) widening of r_e when choosing the cells to
+#: scan, so that round-off in the coordinates can never drop a particle that passes r^2 <= r_e^2.
 REACH_RELATIVE = 1e-9
 REACH_ABSOLUTE = 1e-12
 
@@ -148,7 +148,7 @@ def reach_of(radius, cells):
 @nb.njit(cache=True)
 def range_capacity(reach, cells):
     """Largest number of slices :func:`candidate_ranges` can return for ``reach``: one per column,
-    three (images -1, 0, +1) per column when y is periodic (re < period/2, so runs span < 2 periods)."""
+    three (images -1, 0, +1) per column when y is periodic (r_e < period/2, so runs span < 2 periods)."""
     columns = 2 * int(min(np.ceil(reach * cells.counts[0] / cells.lengths[0]), cells.counts[0])) + 1
     return columns * (3 if cells.periodic[1] else 1)
 
@@ -214,8 +214,8 @@ def scan_buffers(reach, cells, width):
 
 
 @nb.njit(cache=True, inline="always")
-def gather_neighbours(i, positions, re, reach, cells, buffers, store=True, guard=False):
-    """Neighbours of particle ``i`` within re (``r^2 <= re^2``, self excluded); returns their number.
+def gather_neighbours(i, positions, r_e, reach, cells, buffers, store=True, guard=False):
+    """Neighbours of particle ``i`` within r_e (``r^2 <= r_e^2``, self excluded); returns their number.
 
     With ``store`` the buffers receive the index j, x_j - x_i and y_j - y_i (minimum image through
     the periodic shifts); the neighbour buffers need one slot more than the neighbours. With
@@ -229,7 +229,7 @@ def gather_neighbours(i, positions, re, reach, cells, buffers, store=True, guard
     xi = positions[i, 0]
     yi = positions[i, 1] if positions.shape[1] == 2 else 0.0
     own = np.uint64(cells.slot[i])
-    re2 = re * re
+    r_e2 = r_e * r_e
     one = np.uint64(1)
     count = np.uint64(0)
     for r in range(candidate_ranges(xi, yi, reach, cells, ranges, shifts)):
@@ -248,7 +248,7 @@ def gather_neighbours(i, positions, re, reach, cells, buffers, store=True, guard
                 buf_j[count] = order[s]
                 buf_x[count] = dx
                 buf_y[count] = dy
-            count += np.uint64((dx * dx + dy * dy <= re2) & (s != own))
+            count += np.uint64((dx * dx + dy * dy <= r_e2) & (s != own))
             s += one
     return np.int64(count)
 
@@ -257,15 +257,15 @@ CHUNK = 256
 
 
 @nb.njit(cache=True, parallel=True)
-def count_neighbours(positions, re, cells):
+def count_neighbours(positions, r_e, cells):
     """``indptr`` of the neighbour lists (prefix sum of the neighbour counts)."""
     n = positions.shape[0]
     counts = np.zeros(n + 1, dtype=np.int64)
-    reach = reach_of(re, cells)
+    reach = reach_of(r_e, cells)
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         buffers = scan_buffers(reach, cells, 1)
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            counts[i + 1] = gather_neighbours(i, positions, re, reach, cells, buffers, False)
+            counts[i + 1] = gather_neighbours(i, positions, r_e, reach, cells, buffers, False)
     for i in range(n):
         counts[i + 1] += counts[i]
     return counts
@@ -281,23 +281,23 @@ def max_row_length(indptr):
 
 
 @nb.njit(cache=True, parallel=True)
-def _fill_neighbours(positions, re, cells, indptr, indices):
+def _fill_neighbours(positions, r_e, cells, indptr, indices):
     n = positions.shape[0]
     width = max_row_length(indptr) + 1
-    reach = reach_of(re, cells)
+    reach = reach_of(r_e, cells)
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         buffers = scan_buffers(reach, cells, width)
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            count = gather_neighbours(i, positions, re, reach, cells, buffers)
+            count = gather_neighbours(i, positions, r_e, reach, cells, buffers)
             for k in range(count):
                 indices[indptr[i] + k] = buffers[2][k]
 
 
 @nb.njit(cache=True)
-def neighbour_csr(positions, re, lower, lengths, periodic, cells_per_dim):
-    """CSR neighbour lists within ``re`` (self excluded) via the cell list."""
+def neighbour_csr(positions, r_e, lower, lengths, periodic, cells_per_dim):
+    """CSR neighbour lists within ``r_e`` (self excluded) via the cell list."""
     cells = build_cell_list(positions, lower, lengths, periodic, cells_per_dim)
-    indptr = count_neighbours(positions, re, cells)
+    indptr = count_neighbours(positions, r_e, cells)
     indices = np.empty(indptr[-1], dtype=np.int32)
-    _fill_neighbours(positions, re, cells, indptr, indices)
+    _fill_neighbours(positions, r_e, cells, indptr, indices)
     return indptr, indices

@@ -5,7 +5,7 @@ scan of the candidate slices, memory in cell order) and writes the particle's CS
 diagonal first, then the neighbours; at the offsets of a counting pass, or (block layout, for
 :func:`partflow.operators.padded_laplacian`) one block of ``CHUNK`` rows after another in a region
 sized by the caller, the region's unused tail stored as explicit zeros. Distances are scaled by
-``re`` (rho = r/re, x = dx/re) so the SD moment matrix is O(1) whatever the particle spacing.
+``r_e`` (rho = r/r_e, x = dx/r_e) so the SD moment matrix is O(1) whatever the particle spacing.
 Status codes per particle: 0 ok, 1 too few neighbours, 2 singular or ill-conditioned SD matrix.
 
 The per-neighbour loops run in SIMD lanes: element-wise loops (which store) are compiled without
@@ -91,12 +91,12 @@ def _emit_row(data, base, count, coef, scale, factor):
 
 
 @nb.njit(**VECTOR)
-def _ps_weights(buf_x, buf_y, count, inv_re2, weights, coef):
+def _ps_weights(buf_x, buf_y, count, inv_r_e2, weights, coef):
     """``weights[k] = w = 1/rho - 1`` and ``coef[k] = w/rho^2`` (0 unless 0 < rho < 1); returns how
     many neighbours have 0 < rho < 1."""
     used = 0
     for k in range(count):
-        rho2 = (buf_x[k] * buf_x[k] + buf_y[k] * buf_y[k]) * inv_re2
+        rho2 = (buf_x[k] * buf_x[k] + buf_y[k] * buf_y[k]) * inv_r_e2
         inside = (rho2 > 0.0) & (rho2 < 1.0)
         inv_rho = 1.0 / np.sqrt(rho2 if inside else 1.0)
         w = inv_rho - 1.0
@@ -107,9 +107,9 @@ def _ps_weights(buf_x, buf_y, count, inv_re2, weights, coef):
 
 
 @nb.njit(parallel=True, **VECTOR)
-def particle_smoothing_kernel(positions, re, cells, op_indptr, op_indices, want_laplacian, want_gradient,
+def particle_smoothing_kernel(positions, r_e, cells, op_indptr, op_indices, want_laplacian, want_gradient,
                               laplacian, gradient, status, blocks, width, lengths, used):
-    """PS rows (seed slide "Velocity Diffusion"), w = re/r - 1 for 0 < r < re:
+    """PS rows (seed slide "Velocity Diffusion"), w = r_e/r - 1 for 0 < r < r_e:
 
     lap_i = 2d / sum_j w_ij * sum_j (phi_j - phi_i) w_ij / r_ij^2
     grad_i = d / sum_j w_ij * sum_j (phi_j - phi_i) (r_j - r_i) w_ij / r_ij^2
@@ -117,10 +117,10 @@ def particle_smoothing_kernel(positions, re, cells, op_indptr, op_indices, want_
     Layout (exact or by blocks) as in :func:`smoothing_difference_kernel`.
     """
     n, d = positions.shape
-    inv_re2 = 1.0 / (re * re)
+    inv_r_e2 = 1.0 / (r_e * r_e)
     padded = blocks.size > 0
     width = width if padded else max_row_length(op_indptr)
-    reach = reach_of(re, cells)
+    reach = reach_of(r_e, cells)
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         buffers = scan_buffers(reach, cells, width)
         buf_j, buf_x, buf_y = buffers[2], buffers[3], buffers[4]
@@ -128,7 +128,7 @@ def particle_smoothing_kernel(positions, re, cells, op_indptr, op_indices, want_
         coef = np.empty(width)
         offset, limit = (blocks[ch], blocks[ch + 1]) if padded else (0, 0)
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            count = gather_neighbours(i, positions, re, reach, cells, buffers, True, padded)
+            count = gather_neighbours(i, positions, r_e, reach, cells, buffers, True, padded)
             base, offset = _row_base(i, count, blocks, op_indptr, lengths, offset, limit, width)
             if base < 0:
                 used[ch] = -1
@@ -137,15 +137,15 @@ def particle_smoothing_kernel(positions, re, cells, op_indptr, op_indices, want_
             row = np.uint64(base + 1)
             for k in range(np.uint64(count)):
                 op_indices[row + k] = buf_j[k]
-            if _ps_weights(buf_x, buf_y, count, inv_re2, weights, coef) == 0:
+            if _ps_weights(buf_x, buf_y, count, inv_r_e2, weights, coef) == 0:
                 status[i] = STATUS_TOO_FEW_NEIGHBOURS
                 continue
             wsum = _sum(weights, 0, count)
             if want_laplacian:
-                _emit_row(laplacian, base, count, coef, 2.0 * d / wsum * inv_re2, None)
+                _emit_row(laplacian, base, count, coef, 2.0 * d / wsum * inv_r_e2, None)
             if want_gradient:
                 for q in range(d):
-                    _emit_row(gradient[q], base, count, coef, d / wsum * inv_re2, buf_x if q == 0 else buf_y)
+                    _emit_row(gradient[q], base, count, coef, d / wsum * inv_r_e2, buf_x if q == 0 else buf_y)
             status[i] = STATUS_OK
         if padded and used[ch] >= 0:
             _pad_block(op_indices, laplacian, gradient, want_laplacian, want_gradient, offset, limit,
@@ -154,18 +154,18 @@ def particle_smoothing_kernel(positions, re, cells, op_indptr, op_indices, want_
 
 
 @nb.njit(**VECTOR)
-def _sd_tests(buf_x, buf_y, count, inv_re, tests):
-    """Test vectors ``tests[:, k] = t_k = (x g2, y g2, x^2 g4, xy g4, y^2 g4)`` with x = dx/re,
-    y = dy/re, rho = r/re, w = 1/rho - 1, g2 = w/rho^2, g4 = w/rho^4 (t = 0 unless 0 < rho < 1;
+def _sd_tests(buf_x, buf_y, count, inv_r_e, tests):
+    """Test vectors ``tests[:, k] = t_k = (x g2, y g2, x^2 g4, xy g4, y^2 g4)`` with x = dx/r_e,
+    y = dy/r_e, rho = r/r_e, w = 1/rho - 1, g2 = w/rho^2, g4 = w/rho^4 (t = 0 unless 0 < rho < 1;
     1-D: y = 0, so rows 1, 3, 4 vanish); returns how many neighbours have 0 < rho < 1."""
-    inv_re2 = inv_re * inv_re
+    inv_r_e2 = inv_r_e * inv_r_e
     used = 0
     for k in range(count):
-        rho2 = (buf_x[k] * buf_x[k] + buf_y[k] * buf_y[k]) * inv_re2
+        rho2 = (buf_x[k] * buf_x[k] + buf_y[k] * buf_y[k]) * inv_r_e2
         inside = (rho2 > 0.0) & (rho2 < 1.0)
         used += inside
-        x = buf_x[k] * inv_re
-        y = buf_y[k] * inv_re
+        x = buf_x[k] * inv_r_e
+        y = buf_y[k] * inv_r_e
         inv_rho = 1.0 / np.sqrt(rho2 if inside else 1.0)
         inv_rho2 = inv_rho * inv_rho
         g2 = (inv_rho - 1.0) * inv_rho2
@@ -179,15 +179,15 @@ def _sd_tests(buf_x, buf_y, count, inv_re, tests):
 
 
 @nb.njit(**REDUCE)
-def _sd_moments(buf_x, buf_y, count, inv_re, tests):
+def _sd_moments(buf_x, buf_y, count, inv_r_e, tests):
     """The 16 weighted moments S[g](a, b) = sum_k g x^a y^b of one neighbourhood (seed slides
     "Smoothing difference") from its test vectors: g2 {xx, xy, yy, xxx, xxy, xyy, yyy} and
     g4 {xxx, xxy, xyy, yyy, xxxx, xxxy, xxyy, xyyy, yyyy}."""
     a_xx = a_xy = a_yy = a_xxx = a_xxy = a_xyy = a_yyy = 0.0
     b_xxx = b_xxy = b_xyy = b_yyy = b_xxxx = b_xxxy = b_xxyy = b_xyyy = b_yyyy = 0.0
     for k in range(count):
-        x = buf_x[k] * inv_re
-        y = buf_y[k] * inv_re
+        x = buf_x[k] * inv_r_e
+        y = buf_y[k] * inv_r_e
         g2x, g2y, g4xx, g4yy = tests[0, k], tests[1, k], tests[2, k], tests[4, k]
         a_xx += g2x * x
         a_xy += g2x * y
@@ -249,7 +249,7 @@ def _emit_sd_row(data, base, count, coef, tests, scale):
 
 
 @nb.njit(parallel=True, **VECTOR)
-def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, want_laplacian, want_gradient,
+def smoothing_difference_kernel(positions, r_e, cells, op_indptr, op_indices, want_laplacian, want_gradient,
                                 max_condition, laplacian, gradient, condition, status, blocks, width, lengths, used):
     """SD rows: per particle solve C q = b (seed slides "Smoothing difference").
 
@@ -267,10 +267,10 @@ def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, wan
     """
     n, d = positions.shape
     m = 2 if d == 1 else 5
-    inv_re = 1.0 / re
+    inv_r_e = 1.0 / r_e
     padded = blocks.size > 0
     width = width if padded else max_row_length(op_indptr)
-    reach = reach_of(re, cells)
+    reach = reach_of(r_e, cells)
     for ch in nb.prange((n + CHUNK - 1) // CHUNK):
         buffers = scan_buffers(reach, cells, width)
         buf_j, buf_x, buf_y = buffers[2], buffers[3], buffers[4]
@@ -280,7 +280,7 @@ def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, wan
         coef = np.empty(5)
         offset, limit = (blocks[ch], blocks[ch + 1]) if padded else (0, 0)
         for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-            count = gather_neighbours(i, positions, re, reach, cells, buffers, True, padded)
+            count = gather_neighbours(i, positions, r_e, reach, cells, buffers, True, padded)
             base, offset = _row_base(i, count, blocks, op_indptr, lengths, offset, limit, width)
             if base < 0:
                 used[ch] = -1
@@ -289,11 +289,11 @@ def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, wan
             row = np.uint64(base + 1)
             for k in range(np.uint64(count)):
                 op_indices[row + k] = buf_j[k]
-            if _sd_tests(buf_x, buf_y, count, inv_re, tests) < m:
+            if _sd_tests(buf_x, buf_y, count, inv_r_e, tests) < m:
                 status[i] = STATUS_TOO_FEW_NEIGHBOURS
                 condition[i] = np.inf
                 continue
-            _sd_moment_matrix(_sd_moments(buf_x, buf_y, count, inv_re, tests), d, cmat)
+            _sd_moment_matrix(_sd_moments(buf_x, buf_y, count, inv_r_e, tests), d, cmat)
             kappa = sd_inverse_2d(cmat, inverse) if d == 2 else pivoted_inverse(cmat, inverse, 2)
             condition[i] = kappa
             if not kappa <= max_condition:
@@ -301,11 +301,11 @@ def smoothing_difference_kernel(positions, re, cells, op_indptr, op_indices, wan
                 continue
             if want_laplacian:
                 _sd_coefficients(inverse, d, 2 if d == 2 else 1, 4 if d == 2 else -1, coef)
-                _emit_sd_row(laplacian, base, count, coef, tests, inv_re * inv_re)
+                _emit_sd_row(laplacian, base, count, coef, tests, inv_r_e * inv_r_e)
             if want_gradient:
                 for q in range(d):
                     _sd_coefficients(inverse, d, q, -1, coef)
-                    _emit_sd_row(gradient[q], base, count, coef, tests, inv_re)
+                    _emit_sd_row(gradient[q], base, count, coef, tests, inv_r_e)
             status[i] = STATUS_OK
         if padded and used[ch] >= 0:
             _pad_block(op_indices, laplacian, gradient, want_laplacian, want_gradient, offset, limit,
