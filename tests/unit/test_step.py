@@ -223,3 +223,18 @@ def test_checkpoint_written_before_the_jitter_field_is_resumed(tmp_path):
     jittered = StepCase(100.0, inlet_cells=6, downstream=6.0, jitter=0.2, seed=1)
     _, fresh = run_case(jittered, settings, 0.1, tmp_path / "other")
     assert fresh.provenance[0]["from_step"] == 0
+
+
+@pytest.mark.parametrize(("field", "length"), [("upstream", 2.03), ("downstream", 6.1)])
+def test_channel_lengths_must_be_whole_cells(field, length):
+    """The mesh would round 2.03 h to 2 h on 17 cells across h: refused, naming the nearest lengths."""
+    with pytest.raises(InvalidArgumentError, match=rf"{field} = {length:g} is not a whole number of cells "
+                                                   r"\(1/17 each\).*nearest"):
+        StepGeometry(17, **{field: length})
+
+
+def test_cli_names_the_channel_length_flag(capsys, tmp_path):
+    from partflow.cli import main
+    assert main(["run", "step", "--upstream", "2.03", "--t-end", "1", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("partflow: error: --upstream = 2.03 is not a whole number of cells")

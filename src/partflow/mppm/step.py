@@ -54,12 +54,22 @@ ARMALY_STEP_RATIO = 0.9423
 BULK_VELOCITY = 1.0
 
 
+def _check_whole_cells(name: str, length: float, inlet_cells: int) -> None:
+    """``length`` (in units of ``h``) must span a whole number of the mesh's cells ``1/inlet_cells``:
+    the mesh would otherwise round it, and the run would not be the channel the user asked for."""
+    cells = length * inlet_cells
+    if abs(cells - round(cells)) > 1e-9 * max(1.0, cells):
+        below, above = math.floor(cells) / inlet_cells, math.ceil(cells) / inlet_cells
+        raise InvalidArgumentError(f"{name} = {length:g} is not a whole number of cells (1/{inlet_cells} each); "
+                                   f"allowed: multiples of 1/{inlet_cells}, the nearest {below:.10g} and {above:.10g}")
+
+
 @dataclass(frozen=True)
 class StepGeometry:
     """Backward-facing step on a mesh with ``inlet_cells`` square cells across the inlet height ``h = 1``.
 
     ``step_cells``: cells across the step height (0: ``round(0.9423 inlet_cells)``); ``upstream`` and
-    ``downstream``: the lengths ``L_u`` and ``L_d`` in units of ``h`` (rounded to whole cells).
+    ``downstream``: the lengths ``L_u`` and ``L_d`` in units of ``h``, each a whole number of cells.
     """
 
     inlet_cells: int = 17
@@ -78,6 +88,8 @@ class StepGeometry:
         if cells_up < 1:
             raise InvalidArgumentError(f"upstream = {self.upstream:g} is shorter than one cell (1/{self.inlet_cells}); "
                                        f"allowed: upstream >= {1.0 / self.inlet_cells:g}")
+        for name, length in (("upstream", self.upstream), ("downstream", self.downstream)):
+            _check_whole_cells(name, length, self.inlet_cells)
 
     @property
     def cell(self) -> float:
