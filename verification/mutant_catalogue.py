@@ -8,7 +8,7 @@ from dataclasses import dataclass
 OPS = "src/partflow/operators/impl/operator_kernels.py"
 CELLS = "src/partflow/operators/impl/neighbour_kernels.py"
 SOLVER = "src/partflow/mppm/solver.py"
-SYSTEMS = "src/partflow/cpm/systems.py"
+SYSTEMS = "src/partflow/systems/characteristic.py"
 FV1D = "src/partflow/fv/hyperbolic1d.py"
 CAVITY = ("cavity_mppm",)
 CAVITY_STEP = ("cavity_mppm", "step_mppm")

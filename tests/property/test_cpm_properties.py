@@ -7,12 +7,13 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from partflow.cpm import BURGERS, ScalarCPM
+from partflow.cpm import ScalarCPM
 from partflow.cpm.system_cases import run_shock_tube
 from partflow.cpm.system_cpm import SystemCPM
-from partflow.cpm.systems import IsothermalSystem, rankine_hugoniot_residual, satisfies_lax
 from partflow.errors import PartflowError
 from partflow.exact import isothermal_riemann
+from partflow.systems.characteristic import IsothermalSystem, rankine_hugoniot_residual, satisfies_lax
+from partflow.systems.scalar import BURGERS
 
 values = st.lists(st.floats(-1.0, 1.0, allow_nan=False), min_size=4, max_size=30)
 

@@ -8,10 +8,10 @@ import pytest
 from partflow.cli import main
 from partflow.cpm.norms import piecewise_l1
 from partflow.cpm.system_cases import run_shock_tube
-from partflow.cpm.systems import IsothermalSystem, satisfies_lax
 from partflow.cpm.waves import make_wave, riemann_waves
 from partflow.errors import InvalidArgumentError
 from partflow.exact import isothermal_riemann, isothermal_shock_partner
+from partflow.systems.characteristic import IsothermalSystem, satisfies_lax
 
 SYSTEM = IsothermalSystem()
 

@@ -6,20 +6,16 @@ import math
 import numpy as np
 import pytest
 
-from partflow.cpm import (
-    IsothermalSystem,
-    LinearAcousticSystem,
-    SystemCPM,
-    boundary_wave,
-    closed_end,
-    make_wave,
-    rankine_hugoniot_residual,
-    riemann_waves,
-    satisfies_lax,
-)
+from partflow.cpm import SystemCPM, boundary_wave, closed_end, make_wave, riemann_waves
 from partflow.cpm.interaction_cases import INTERACTION_CASES, run_interaction
 from partflow.errors import InvalidArgumentError
 from partflow.exact import isothermal_riemann, isothermal_shock_partner, shock_collision, shock_reflection
+from partflow.systems.characteristic import (
+    IsothermalSystem,
+    LinearAcousticSystem,
+    rankine_hugoniot_residual,
+    satisfies_lax,
+)
 
 SYSTEM = IsothermalSystem()
 

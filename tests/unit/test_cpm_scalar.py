@@ -5,9 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from partflow.cpm import BURGERS, ScalarCPM, ScalarLaw, linear_advection, sample_particles
+from partflow.cpm import ScalarCPM, sample_particles
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.exact import burgers_linear_profile, burgers_riemann, burgers_sine
+from partflow.systems.scalar import BURGERS, ScalarLaw, linear_advection
 
 
 def _step(count=9):

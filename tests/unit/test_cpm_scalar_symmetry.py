@@ -11,8 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from partflow.cpm import BURGERS, ScalarCPM, sample_particles
+from partflow.cpm import ScalarCPM, sample_particles
 from partflow.cpm.impl import scalar_kernels
+from partflow.systems.scalar import BURGERS
 
 
 @pytest.mark.parametrize("count", [32, 512])

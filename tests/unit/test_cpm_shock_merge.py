@@ -12,10 +12,11 @@ import math
 import numpy as np
 import pytest
 
-from partflow.cpm import BURGERS, ScalarCPM, sample_particles
+from partflow.cpm import ScalarCPM, sample_particles
 from partflow.cpm.cases import MERGE_JUMPS, MERGE_STATES, SCALAR_CASES, run_scalar_case
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.exact import burgers_merging_shocks, burgers_merging_shocks_positions
+from partflow.systems.scalar import BURGERS
 
 #: where the merged shock of MERGE_STATES / MERGE_JUMPS is at t = 1, worked by hand: speeds 1.8 and 0.8
 #: meet at t = 0.4371 / 1.0, x = 1.8 * 0.4371; then speed (2 + 0)/2 = 1 for 1 - 0.4371

@@ -6,15 +6,15 @@ import pytest
 from partflow.cpm.boundaries import FreeBoundary, constant_head, periodic_head, valve_closure
 from partflow.cpm.system_cases import run_shock_tube
 from partflow.cpm.system_cpm import SystemCPM
-from partflow.cpm.systems import (
+from partflow.cpm.water_hammer_cases import head_rise_and_period, run_valve
+from partflow.errors import InvalidArgumentError
+from partflow.systems.characteristic import (
     IsothermalSystem,
     LinearAcousticSystem,
     rankine_hugoniot_residual,
     satisfies_lax,
     solve_shock,
 )
-from partflow.cpm.water_hammer_cases import head_rise_and_period, run_valve
-from partflow.errors import InvalidArgumentError
 
 SYSTEM = IsothermalSystem()
 

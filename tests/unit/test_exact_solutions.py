@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-from partflow.cpm.systems import IsothermalSystem, rankine_hugoniot_residual
 from partflow.errors import InvalidArgumentError
 from partflow.exact import (
     burgers_linear_profile,
@@ -19,6 +18,7 @@ from partflow.exact import (
     shock_collision,
     shock_reflection,
 )
+from partflow.systems.characteristic import IsothermalSystem, rankine_hugoniot_residual
 
 
 def test_burgers_riemann_shock_and_fan():

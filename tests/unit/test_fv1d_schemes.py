@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from partflow.cpm import BURGERS, linear_advection
-from partflow.cpm.systems import IsothermalSystem
 from partflow.errors import InvalidArgumentError
 from partflow.fv import ScalarFVLaw, SystemFVLaw, solve_fv
+from partflow.systems.characteristic import IsothermalSystem
+from partflow.systems.scalar import BURGERS, linear_advection
 
 
 def _advect(scheme, cells):

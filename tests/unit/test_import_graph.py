@@ -1,5 +1,5 @@
 """The import graph of partflow: no method imports another method's parts, and no import cycle among the
-sub-packages but the one known exception.
+sub-packages.
 
 Every module under src/partflow is parsed with ``ast`` (imports inside functions count too); an import of
 ``partflow.a.b`` from a module of ``partflow.c`` is an edge ``c -> a`` between the sub-packages (a
@@ -17,10 +17,12 @@ import pytest
 import partflow
 
 ROOT = Path(partflow.__file__).resolve().parent
-FORBIDDEN = {("fv", "mppm"), ("mppm", "fv"), ("mesh", "mppm"), ("mesh", "fv"), ("mesh", "cpm")}
-# fv/hyperbolic1d.py imports cpm's scalar laws and systems, cpm's studies import fv: another issue's
-# business (issue 16 names the cpm/fv coupling), the one cycle allowed; any other cycle fails.
-ALLOWED_CYCLES = [frozenset({"cpm", "fv"})]
+FORBIDDEN = {("fv", "mppm"), ("mppm", "fv"), ("mesh", "mppm"), ("mesh", "fv"), ("mesh", "cpm"), ("fv", "cpm"),
+             ("systems", "cpm"), ("systems", "fv"), ("exact", "cpm"), ("exact", "fv")}
+# The laws shared by cpm and fv live in partflow.systems. cpm's case modules (cases.py and the
+# *_cases.py beside it) still run the FV baselines, an edge cpm -> fv that issue 18 moves into a case
+# layer above both methods; no cycle is allowed.
+ALLOWED_CYCLES: list[frozenset[str]] = []
 
 
 def _module_name(path: Path, root: Path) -> str:
@@ -127,6 +129,8 @@ def test_no_method_imports_another_and_no_new_cycle():
     (("fv", "mppm"), "partflow.fv imports partflow.mppm"),
     (("mppm", "fv"), "partflow.mppm imports partflow.fv"),
     (("mesh", "mppm"), "partflow.mesh imports partflow.mppm"),
+    (("fv", "cpm"), "partflow.fv imports partflow.cpm"),
+    (("systems", "cpm"), "partflow.systems imports partflow.cpm"),
 ])
 def test_a_forbidden_edge_fails(edge, message):
     graph = package_graph()
@@ -134,13 +138,15 @@ def test_a_forbidden_edge_fails(edge, message):
     assert message in violations(graph)
 
 
-def test_a_new_cycle_fails_and_the_known_one_is_named():
-    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "cpm": {"fv"}, "fv": {"cpm"}, "d": {"a"}}
+def test_every_cycle_fails_the_cpm_fv_one_included():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
     assert violations(graph) == ["import cycle among ['a', 'b', 'c']"]
-    graph["fv"].add("d")  # the known cycle grows: cpm -> fv -> d -> a -> b -> c, no way back to cpm
+    graph.update({"cpm": {"systems"}, "fv": {"systems"}, "systems": set()})
     assert violations(graph) == ["import cycle among ['a', 'b', 'c']"]
-    graph["c"].add("cpm")
-    assert violations(graph) == ["import cycle among ['a', 'b', 'c', 'cpm', 'd', 'fv']"]
+    graph["fv"].add("cpm")
+    graph["cpm"].add("fv")
+    assert violations(graph) == ["partflow.fv imports partflow.cpm", "import cycle among ['a', 'b', 'c']",
+                                 "import cycle among ['cpm', 'fv']"]
 
 
 def test_relative_and_function_level_imports_are_seen(tmp_path):

@@ -161,7 +161,7 @@ INDEPENDENT_RH_WHY = ("Rankine-Hugoniot rebuilt here from the shock particles' s
 
 def isothermal_rh_residual(shock: tuple[float, ...]) -> tuple[float, float]:
     """``(relative RH residual, max |h|, |v|)`` of one stored shock ``(sigma, w-_L, w+_L, w-_R, w+_R)``
-    with the isothermal relations written out here (independent of :mod:`partflow.cpm.systems`)."""
+    with the isothermal relations written out here (independent of :mod:`partflow.systems.characteristic`)."""
     sigma, wl0, wl1, wr0, wr1 = shock
     states = []
     for w_minus, w_plus in ((wl0, wl1), (wr0, wr1)):

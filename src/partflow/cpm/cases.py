@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from partflow.cpm.norms import piecewise_l1
-from partflow.cpm.scalar import BURGERS, ScalarCPM, ScalarLaw, Trajectory, linear_advection, sample_particles
+from partflow.cpm.scalar import ScalarCPM, Trajectory, sample_particles
 from partflow.cpm.system_cpm import SystemTrajectory
 from partflow.exact.burgers import (
     burgers_linear_profile,
@@ -31,6 +31,7 @@ from partflow.exact.burgers import (
     burgers_sine,
 )
 from partflow.fv.hyperbolic1d import ScalarFVLaw, solve_fv
+from partflow.systems.scalar import BURGERS, ScalarLaw, linear_advection
 from partflow.validation import check_choice, check_integer
 
 METHODS = ("cpm", "upwind", "vanleer")

@@ -18,10 +18,10 @@ import numpy as np
 from partflow.cpm.boundaries import Boundary, closed_end, constant_head
 from partflow.cpm.cases import CaseResult
 from partflow.cpm.system_cases import SystemSetup, run_system_case
-from partflow.cpm.systems import IsothermalSystem
 from partflow.cpm.water_hammer_cases import reservoir_ghost, valve_ghost
 from partflow.exact.interactions import ShockInteraction, shock_collision, shock_reflection
 from partflow.exact.isothermal import isothermal_shock_partner
+from partflow.systems.characteristic import IsothermalSystem
 from partflow.validation import check_choice
 
 

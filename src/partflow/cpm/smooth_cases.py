@@ -16,9 +16,9 @@ import numpy as np
 
 from partflow.cpm.cases import CaseResult
 from partflow.cpm.system_cases import SystemSetup, run_system_case
-from partflow.cpm.systems import IsothermalSystem
 from partflow.exact.simple_wave import hump, hump_breaking_time, isothermal_simple_wave
 from partflow.fv.hyperbolic1d import SystemFVLaw, solve_fv
+from partflow.systems.characteristic import IsothermalSystem
 from partflow.validation import check_integer, check_real
 
 HUMP = {"amplitude": 0.5, "centre": 0.3, "half_width": 0.2}

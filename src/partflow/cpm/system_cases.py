@@ -18,10 +18,10 @@ from partflow.cpm.boundaries import Boundary
 from partflow.cpm.cases import METHODS, CaseResult, fv_shock_positions, shock_position_error
 from partflow.cpm.norms import piecewise_l1
 from partflow.cpm.system_cpm import SystemCPM, SystemTrajectory
-from partflow.cpm.systems import CharacteristicSystem, IsothermalSystem
 from partflow.errors import PartflowError, SimulationBlowUpError
 from partflow.exact.isothermal import isothermal_riemann
 from partflow.fv.hyperbolic1d import SystemFVLaw, solve_fv
+from partflow.systems.characteristic import CharacteristicSystem, IsothermalSystem
 from partflow.validation import check_choice, check_integer, check_real
 
 

@@ -45,9 +45,9 @@ from partflow.cpm.system_events import EventMixin
 from partflow.cpm.system_management import ManagementMixin
 from partflow.cpm.system_shocks import ShockParticle, ShockParticleMixin
 from partflow.cpm.system_walls import WallMixin
-from partflow.cpm.systems import CharacteristicSystem, WaterHammerSystem
 from partflow.cpm.waves import riemann_waves
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
+from partflow.systems.characteristic import CharacteristicSystem, WaterHammerSystem
 from partflow.validation import check_finite_array, check_integer, check_real
 
 

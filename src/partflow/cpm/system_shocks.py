@@ -3,7 +3,7 @@
 A ``k``-shock takes its incoming invariants from the nearest nodes on each side (particles or a
 neighbouring shock's facing state), solves the Rankine-Hugoniot relation for the outgoing ones
 and its speed (the system's shock curves,
-:meth:`~partflow.cpm.systems.CharacteristicSystem.shock_states`), absorbs the family-``k``
+:meth:`~partflow.systems.characteristic.CharacteristicSystem.shock_states`), absorbs the family-``k``
 particles that reach it, and resets the invariant of other particles that cross it. Mixed into
 :class:`partflow.cpm.system_cpm.SystemCPM`.
 """
@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from partflow.cpm.impl.interpolation import interpolate_nodes
-from partflow.cpm.systems import relative_rankine_hugoniot_residual, satisfies_lax
 from partflow.errors import PartflowError
+from partflow.systems.characteristic import relative_rankine_hugoniot_residual, satisfies_lax
 
 #: Shocks of different families with no particle between them feed each other (the outgoing state of
 #: one is the incoming state of the other, through the particles reset as they cross): the sweeps of

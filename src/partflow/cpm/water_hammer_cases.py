@@ -17,9 +17,9 @@ from partflow.cpm.boundaries import HeadBoundary, constant_head, periodic_head, 
 from partflow.cpm.cases import METHODS, CaseResult
 from partflow.cpm.system_cases import shock_diagnostics
 from partflow.cpm.system_cpm import SystemCPM, SystemTrajectory
-from partflow.cpm.systems import IsothermalSystem, LinearAcousticSystem
 from partflow.exact.water_hammer import forced_response, linear_water_hammer
 from partflow.fv.hyperbolic1d import SystemFVLaw, solve_fv
+from partflow.systems.characteristic import IsothermalSystem, LinearAcousticSystem
 from partflow.validation import check_choice, check_integer, check_real
 
 

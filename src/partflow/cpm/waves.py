@@ -3,7 +3,7 @@
 A discontinuity in the invariants is split into one wave per family with the system's exact Riemann
 solver (:mod:`partflow.exact`): the middle states, and for the jump of family ``k`` between
 consecutive states ``W_k | W_{k+1}`` the wave's kind and speed
-(:meth:`~partflow.cpm.systems.CharacteristicSystem.wave`). A shock becomes a ``k``-shock particle
+(:meth:`~partflow.systems.characteristic.CharacteristicSystem.wave`). A shock becomes a ``k``-shock particle
 with the exact states and speed; a rarefaction or a contact becomes a coincident pair of
 family-``k`` particles carrying the two values of ``w_k`` (a fan that opens as the pair separates,
 or a jump of a linearly degenerate family). No Rankine-Hugoniot solve and no Lax test decide the
@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from partflow.cpm.systems import CharacteristicSystem, relative_rankine_hugoniot_residual
 from partflow.errors import InvalidArgumentError
+from partflow.systems.characteristic import CharacteristicSystem, relative_rankine_hugoniot_residual
 from partflow.validation import check_finite_array, check_integer
 
 #: relative tolerance of the check that the two states of a wave lie on one of its wave curves (the
@@ -71,7 +71,7 @@ def make_wave(system: CharacteristicSystem, family: int, w_left: np.ndarray, w_r
 
 def riemann_waves(system: CharacteristicSystem, w_left: np.ndarray, w_right: np.ndarray) -> list[Wave]:
     """The waves of the Riemann problem ``w_left | w_right``, slowest family first, from the system's
-    exact middle states (:meth:`~partflow.cpm.systems.CharacteristicSystem.riemann_middle`) and wave
+    exact middle states (:meth:`~partflow.systems.characteristic.CharacteristicSystem.riemann_middle`) and wave
     kinds (:func:`make_wave`); families
     across which the state does not change (to 1e-14) give no wave."""
     wl = check_finite_array("w_left", w_left, shape=(system.families,))
@@ -88,7 +88,7 @@ def riemann_waves(system: CharacteristicSystem, w_left: np.ndarray, w_right: np.
 def boundary_wave(system: CharacteristicSystem, w_inside: np.ndarray, *, at_left: bool, head: float | None = None,
                   velocity: float | None = None) -> tuple[np.ndarray, Wave | None]:
     """Boundary Riemann problem at the left (``at_left``) or right end: the wall state that the
-    system's :meth:`~partflow.cpm.systems.CharacteristicSystem.boundary_state` reaches from
+    system's :meth:`~partflow.systems.characteristic.CharacteristicSystem.boundary_state` reaches from
     ``w_inside`` under the imposed ``head`` or ``velocity``, and the wave of the entering family
     (the fastest at the left end, the slowest at the right end) that joins them (``None`` if the
     states agree to 1e-14)."""

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from partflow.cpm.scalar import ScalarLaw
-from partflow.cpm.systems import CharacteristicSystem
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
+from partflow.systems.characteristic import CharacteristicSystem
+from partflow.systems.scalar import ScalarLaw
 from partflow.validation import check_choice, check_finite_array, check_integer, check_real
 
 GhostRule = Callable[[np.ndarray, float], np.ndarray]

@@ -1,5 +1,5 @@
-"""Hyperbolic systems in characteristic form for the CPM (seed slides "Governing Equations (2)"
-to "Characteristic Analyses (3)" and "Shock Particle (1)").
+"""Hyperbolic systems in characteristic form, shared by the CPM and the finite-volume schemes (Hwang's
+slides "Governing Equations (2)" to "Characteristic Analyses (3)" and "Shock Particle (1)").
 
 A system with ``m`` families exposes its Riemann invariants ``W`` (row ``k`` belongs to
 family ``k``, ordered by increasing speed), the speeds ``lambda_k(W)``, the source along the
