@@ -50,8 +50,15 @@ def _check_shocks(left, right, star, kinds, speeds, tol):
         sigma = speeds[family]
         assert _relative_rh_residual(a, b, sigma) < tol * (1.0 + 1.0 / max(abs(a[0] - b[0]), 1e-300))
         offset = -1.0 if family == 0 else 1.0
-        if abs(a[0] - b[0]) > tol:  # a shock of finite strength: Lax strictly
+        # sigma comes from flux and state differences of size |d|, so it carries an error of about
+        # tol / |d|, while the Lax margin of a shock of strength |d| is about |d| / 2: Lax is asserted
+        # strictly where the margin exceeds twice that error, and up to that error below.
+        strength = abs(a[0] - b[0])
+        slack = tol * (1.0 + 1.0 / max(strength, 1e-300))
+        if strength > 4.0 * slack:
             assert a[1] + offset > sigma > b[1] + offset
+        else:
+            assert a[1] + offset + slack >= sigma >= b[1] + offset - slack
 
 
 @settings(max_examples=400, deadline=None)
