@@ -28,6 +28,7 @@ import partflow.verification.studies
 from partflow import provenance, store
 from partflow.cli_common import print_error
 from partflow.verification.framework import STUDIES, Check, Kind, StudyContext, StudyResult
+from partflow.verification.overview import overview
 
 REPORT_TITLES = {
     "operators": "Particle operators: PS versus SD",
@@ -128,8 +129,11 @@ def _write_index(out: Path, summaries: list[dict], import_failures: list[str], s
                   "studies were rerun; run `partflow verify` without `--study` to recompute them all.")
     lines = ["# partflow verification reports", "",
              f"Written {datetime.now(UTC).strftime('%Y-%m-%d %H:%M UTC')} at revision {git_revision()}; this run "
-             f"took {seconds / 60:.1f} min wall time. {origin}", "",
-             "| report | study | size | checks passed | targets met | time (s) | revision |",
+             f"took {seconds / 60:.1f} min wall time. {origin}", ""]
+    figure = overview(out, summaries)
+    if figure:
+        lines += ["## Orders of convergence", "", figure, ""]
+    lines += ["| report | study | size | checks passed | targets met | time (s) | revision |",
              "|---|---|---|---|---|---|---|"]
     for s in summaries:
         checks = [c for c in s["checks"] if c.get("kind", "check") == "check"]

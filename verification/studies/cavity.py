@@ -254,7 +254,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
             curves[f"FV {n}^2"] = profile_curves_fv(fv)
         path = plot_profiles(ctx, re, curves, f"cavity_mppm_profiles_re{re}")
         flow = plot_history(ctx.figure_dir / f"cavity_flow_rate_re{re}.png", histories, 3,
-                            "Q = int max(-u(0.5, y), 0) dy", "recirculation flow rate")
+                            "Q = int max(-u(0.5, y), 0) dy, over U L (-)",
+                            f"MPPM recirculation flow rate, Re = {re}")
         parts.append(f"**Re = {re}** profiles: ![profiles]({ctx.figure_link(path)}) "
                      f"recirculation flow rate: ![Q(t)]({ctx.figure_link(flow)})\n")
         checks += mppm_checks(re, plan, errors, float(reference.band.max()))

@@ -26,6 +26,7 @@ from partflow.mppm.diagnostics import (  # noqa: E402
     stream_function,
 )
 from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
+from partflow.plotting import legend_labels, series_style  # noqa: E402
 from partflow.verification.framework import (  # noqa: E402
     StudyContext,
     read_reference,
@@ -146,19 +147,23 @@ def mppm_row(stepper: Stepper, state: State, re: int) -> dict[str, float]:
 
 
 def plot_profiles(ctx: StudyContext, re: int, curves: dict[str, tuple[np.ndarray, np.ndarray]], name: str) -> Path:
-    """u(0.5, y) and v(x, 0.5) curves (dict label -> (u on s, v on s), s = linspace(0, 1, 101)) with Ghia."""
+    """u(0.5, y) and v(x, 0.5) curves (dict label -> (u on s, v on s), s = linspace(0, 1, 101)) with Ghia;
+    lengths over the side L, velocities over the lid speed U (both 1). Each curve has its own dash pattern
+    and z-order, and the legend names one that lies on another."""
     u_g, v_g = ghia(re)
     s = np.linspace(0.0, 1.0, 101)
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
-    for label, (u, v) in curves.items():
-        a.plot(u, s, label=label)
-        b.plot(s, v, label=label)
+    names = legend_labels({label: np.r_[u, v] for label, (u, v) in curves.items()}, log=False)
+    for k, (label, (u, v)) in enumerate(curves.items()):
+        style = {key: value for key, value in series_style(k).items() if key in ("color", "ls", "zorder")}
+        a.plot(u, s, label=names[label], lw=1.2, **style)
+        b.plot(s, v, label=names[label], lw=1.2, **style)
     for ax, g, vertical in ((a, u_g, True), (b, v_g, False)):
         x, y = (g.value, g.coord) if vertical else (g.coord, g.value)
         ax.plot(x[g.keep], y[g.keep], "ko", mfc="none", label="Ghia et al. 1982")
         ax.plot(x[~g.keep], y[~g.keep], "kx", label="Ghia, left out")
-    a.set(xlabel="u(0.5, y)", ylabel="y", title=f"Re = {re}: u on x = 0.5")
-    b.set(xlabel="x", ylabel="v(x, 0.5)", title=f"Re = {re}: v on y = 0.5")
+    a.set(xlabel="u(0.5, y) / U (-)", ylabel="y / L (-)", title=f"Re = {re}: u on the vertical centreline x = 0.5")
+    b.set(xlabel="x / L (-)", ylabel="v(x, 0.5) / U (-)", title=f"Re = {re}: v on the horizontal centreline y = 0.5")
     a.legend(fontsize=7)
     return save_figure(fig, ctx.figure_dir / f"{name}.png")
 
@@ -179,21 +184,21 @@ def plot_fields(ctx: StudyContext, stepper: Stepper, state: State, name: str) ->
     mesh = stepper.problem.mesh
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.6))
     pos, vel = state.positions, state.velocities
-    axes[0].scatter(pos[:, 0], pos[:, 1], s=0.3, c="k")
+    axes[0].scatter(pos[:, 0], pos[:, 1], s=0.3, c="k", linewidths=0, rasterized=True)
     axes[0].set_title(f"particle distribution ({pos.shape[0]} particles)")
     speed = np.hypot(vel[:, 0], vel[:, 1])
-    sc = axes[1].scatter(pos[:, 0], pos[:, 1], s=0.6, c=speed, cmap="viridis")
+    sc = axes[1].scatter(pos[:, 0], pos[:, 1], s=0.6, c=speed, cmap="viridis", linewidths=0, rasterized=True)
     pick = slice(None, None, max(1, pos.shape[0] // 600))
     axes[1].quiver(pos[pick, 0], pos[pick, 1], vel[pick, 0], vel[pick, 1], scale=12, width=0.002)
-    fig.colorbar(sc, ax=axes[1], label="|u|")
+    fig.colorbar(sc, ax=axes[1], label="|u| / U (-)")
     axes[1].set_title("particle velocity")
     psi = stream_function(mesh, state.u_face)
     levels = np.r_[np.linspace(psi.min(), 0.0, 16)[:-1], np.geomspace(1e-6, max(psi.max(), 2e-6), 6)]
     axes[2].contour(mesh.x_faces(), mesh.y_faces(), psi.T, levels=np.unique(levels), colors="k", linewidths=0.6)
-    axes[2].set_title(f"streamlines, t = {state.time:.4g}")
+    axes[2].set_title(f"streamlines of the face velocity, t = {state.time:.4g}")
     for ax in axes:
         ax.set_aspect("equal")
-        ax.set(xlim=(0, 1), ylim=(0, 1))
+        ax.set(xlim=(0, 1), ylim=(0, 1), xlabel="x / L (-)", ylabel="y / L (-)")
     return save_figure(fig, ctx.figure_dir / f"{name}.png", dpi=100)
 
 

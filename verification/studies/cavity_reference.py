@@ -211,12 +211,13 @@ def plot_ghia_deviation(ctx: StudyContext, re: int, u_g: GhiaProfile, v_g: GhiaP
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     count = int(u_g.keep.sum())
     ghia_values = np.r_[u_g.value[u_g.keep], v_g.value[v_g.keep]]
-    for ax, part, g, label in ((axes[0], slice(0, count), u_g, "y (u on x = 0.5)"),
-                               (axes[1], slice(count, None), v_g, "x (v on y = 0.5)")):
+    for ax, part, g, label, what in ((axes[0], slice(0, count), u_g, "y / L (-)", "u on x = 0.5"),
+                                     (axes[1], slice(count, None), v_g, "x / L (-)", "v on y = 0.5")):
         ax.errorbar(g.grid[g.keep], ghia_values[part] - reference.value[part], yerr=reference.band[part], fmt="o",
                     ms=3, capsize=2)
         ax.axhline(0.0, color="k", lw=0.6)
-        ax.set(xlabel=label, ylabel="Ghia - reference", title=f"Re = {re}")
+        ax.set(xlabel=label, ylabel=f"{what.split()[0]}: Ghia - reference, over U (-)",
+               title=f"Re = {re}: Ghia minus the FV reference, {what} (bars: GCI band)")
     return save_figure(fig, ctx.figure_dir / f"cavity_reference_ghia_re{re}.png")
 
 

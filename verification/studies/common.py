@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -19,6 +19,15 @@ from partflow.fv.mac import MACResult  # noqa: E402
 from partflow.io import save_checkpoint  # noqa: E402
 from partflow.mppm.controller import describe_provenance, load_state  # noqa: E402
 from partflow.mppm.solver import State, Stepper  # noqa: E402
+from partflow.plotting import (  # noqa: E402
+    add_order_lines,
+    legend,
+    order_anchors,
+    plot_series,
+    save,
+    series_style,
+    tidy_log_axes,
+)
 from partflow.provenance import code_provenance  # noqa: E402
 
 
@@ -52,41 +61,56 @@ def side_by_side(ours: pd.DataFrame, seed: pd.DataFrame, key: str, columns: list
 
 
 def loglog_plot(path: Path, x: np.ndarray, series: dict[str, np.ndarray], *, xlabel: str, ylabel: str,
-                title: str, reference: dict[str, np.ndarray] | None = None, logx: bool = True) -> Path:
-    """Error-versus-size plot; ``reference`` series (the seed's) are drawn dashed with open markers."""
-    fig, ax = plt.subplots(figsize=(6.0, 4.2))
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for k, (label, values) in enumerate(series.items()):
-        ax.plot(x, values, "o-", color=colours[k % len(colours)], label=label)
-        if reference is not None and label in reference:
-            ax.plot(x[: len(reference[label])], reference[label], "s--", mfc="none",
-                    color=colours[k % len(colours)], label=f"{label} (seed)")
+                title: str, reference: dict[str, np.ndarray] | None = None, logx: bool = True,
+                orders: Mapping[float, Sequence[str]] | None = None) -> Path:
+    """Error-versus-size plot; ``reference`` series (the seed's) are drawn in their series' colour with
+    star markers, finely dotted. Every series has its own marker and dash pattern, and a series lying on an earlier
+    one says so in the legend. ``orders`` (theoretical order -> the series checked for it) adds a
+    reference-slope line per order through the finest point of the first of those series
+    (:func:`partflow.plotting.add_order_lines`)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    lines = plot_series(ax, x, series)
+    for label, values in (reference or {}).items():
+        if label in lines:
+            ax.plot(x[: len(values)], values, marker="*", ls=(0, (1, 2)), ms=7, lw=1.0, zorder=1.8,
+                    color=lines[label].get_color(), label=f"{label} (seed)")
+    if orders:
+        add_order_lines(ax, order_anchors(x, series, orders))
     if logx:
         ax.set_xscale("log", base=2)
     ax.set_yscale("log")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    tidy_log_axes(ax)
+    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
+    legend(ax, limit=8)
     return save_figure(fig, path)
 
 
 def save_figure(fig: plt.Figure, path: Path, dpi: int = 110) -> Path:
     """Lay out, write and close ``fig``; return ``path``."""
-    fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    return save(fig, path, dpi)
 
 
-def plot_history(path: Path, histories: dict[str, np.ndarray], column: int, label: str, title: str = "") -> Path:
-    """One column of MPPM histories (``partflow.mppm.solver.HISTORY_COLUMNS``) against time."""
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    for key, history in histories.items():
-        ax.plot(history[:, 0], history[:, column], lw=0.8, label=key)
-    ax.set(xlabel="t", ylabel=label, title=title)
-    ax.legend(fontsize=7)
+def plot_history(path: Path, histories: dict[str, np.ndarray], column: int, label: str, title: str,
+                 hide: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None, hidden_label: str = "") -> Path:
+    """One column of MPPM histories (``partflow.mppm.solver.HISTORY_COLUMNS``) against the time ``t (-)``;
+    ``hide(t, values)`` marks samples drawn as small grey crosses (``hidden_label`` in the legend)
+    instead of joined to the curve."""
+    fig, ax = plt.subplots(figsize=(6.8, 3.8))
+    hidden_shown = False
+    for k, (key, history) in enumerate(histories.items()):
+        style = series_style(k)
+        t, values = history[:, 0], history[:, column]
+        mask = np.zeros(values.shape, dtype=bool) if hide is None else hide(t, values)
+        ax.plot(t, np.where(mask, np.nan, values), lw=0.9, ls=style["ls"], color=style["color"],
+                zorder=style["zorder"], label=key)
+        if mask.any():
+            ax.plot(t[mask], values[mask], "x", ms=3, color="0.4", zorder=1.5,
+                    label=None if hidden_shown else hidden_label)
+            hidden_shown = True
+    ax.set(xlabel="t (-)", ylabel=label, title=title)
+    ax.grid(alpha=0.3)
+    legend(ax, limit=8)
     return save_figure(fig, path)
 
 

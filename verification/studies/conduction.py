@@ -188,9 +188,10 @@ def conduction(ctx: StudyContext) -> StudyResult:
 
     fig_a = loglog_plot(ctx.figure_dir / "conduction_vs_nc.png", a.n_C.to_numpy(),
                         {k: a[k].to_numpy() for k in ("PS", "SD", "PS spatial", "SD spatial")},
-                        xlabel="n_C", ylabel="L2 error at t = 0.1 / ||phi0||",
-                        title=f"Pure conduction, alpha = 0.3, C_D = {cd_main}",
-                        reference={k: seed_table[seed_table.study == "a"][k].to_numpy() for k in ("PS", "SD")})
+                        xlabel="n_C, particles per unit length (-)", ylabel="L2 error at t = 0.1 / ||phi0|| (-)",
+                        title=f"Pure conduction: error against n_C, alpha = 0.3, C_D = {cd_main}",
+                        reference={k: seed_table[seed_table.study == "a"][k].to_numpy() for k in ("PS", "SD")},
+                        orders={2: ["SD spatial"], 1: ["PS spatial"]})
 
     def seed_rows(study: str, key: str) -> pd.DataFrame:
         return seed_table[seed_table.study == study].rename(columns={"n_C": "n_C"})[[key, "PS", "SD"]]

@@ -151,13 +151,18 @@ def _operator_study(ctx: StudyContext, dimension: int) -> StudyResult:
     checks.append(Check(name, "sensitivity cases (r_e, seed) outside the alpha = 0.3 bands", failing, 0, 0,
                         "the seed's behaviour must not hinge on our choice of r_e or random seed"))
 
+    theory: dict[float, list[str]] = {}
+    for col, (low, high, _) in bands.items():  # each band is centred on its theoretical order
+        theory.setdefault(round(0.5 * (low + high)), []).append(col)
     fig_nc = loglog_plot(ctx.figure_dir / f"{name}_vs_nc.png", nc.n_C.to_numpy(),
-                         {c: nc[c].to_numpy() for c in cols}, xlabel="n_C", ylabel="relative L2 error",
-                         title=f"{dimension}-D operator error, alpha = 0.3, r_e = {R_E_FACTOR}/n_C",
-                         reference={c: seed_nc[c].to_numpy() for c in cols})
+                         {c: nc[c].to_numpy() for c in cols}, xlabel="n_C, particles per unit length (-)",
+                         ylabel="relative L2 error (-)",
+                         title=f"{dimension}-D operator error against n_C, alpha = 0.3, r_e = {R_E_FACTOR}/n_C",
+                         reference={c: seed_nc[c].to_numpy() for c in cols}, orders=theory)
     fig_alpha = loglog_plot(ctx.figure_dir / f"{name}_vs_alpha.png", by_alpha.alpha.to_numpy(),
-                            {c: by_alpha[c].to_numpy() for c in cols}, xlabel="alpha",
-                            ylabel="relative L2 error", title=f"{dimension}-D operator error, n_C = 128",
+                            {c: by_alpha[c].to_numpy() for c in cols}, xlabel="alpha, lattice perturbation (-)",
+                            ylabel="relative L2 error (-)",
+                            title=f"{dimension}-D operator error against alpha, n_C = 128",
                             reference={c: seed_alpha[c].to_numpy() for c in cols}, logx=False)
 
     ratios = np.concatenate([(nc[cols].to_numpy() / seed_nc[cols].to_numpy()).ravel(),

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from partflow.operators import Box, build_operators
+from partflow.plotting import plot_series, save
 from partflow.verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register
 
 R_E = 1.5
@@ -47,18 +48,16 @@ def stencil(ctx: StudyContext) -> StudyResult:
         part = table[table.data == data]
         for row, (quantity, exact) in enumerate((("grad", "grad exact"), ("lap", "lap exact"))):
             ax = axes[row, col]
-            ax.plot(part.delta, part[exact], "k-", label="exact")
-            ax.plot(part.delta, part[f"PS {quantity}"], "o-", label="PS")
-            ax.plot(part.delta, part[f"SD {quantity}"], "s--", mfc="none", label="SD")
-            ax.set_title(f"{'gradient' if quantity == 'grad' else 'Laplacian'}, {data} data")
-            ax.set_xlabel("delta")
+            what = "gradient" if quantity == "grad" else "Laplacian"
+            plot_series(ax, part.delta.to_numpy(), {"exact": part[exact].to_numpy(),
+                                                    "PS": part[f"PS {quantity}"].to_numpy(),
+                                                    "SD": part[f"SD {quantity}"].to_numpy()}, log=False)
+            ax.set_title(f"{what} at x = 0, {data} data")
+            ax.set(xlabel="delta, position of the third particle (-)", ylabel=f"{what} (-)")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
     fig.suptitle(f"Three-point stencil: Phi(0)=0, Phi(1)=1, Phi(delta)=phi*, r_e = {R_E}")
-    fig.tight_layout()
-    figure = ctx.figure_dir / "stencil_three_point.png"
-    fig.savefig(figure, dpi=110)
-    plt.close(fig)
+    figure = save(fig, ctx.figure_dir / "stencil_three_point.png")
 
     lin = table[table.data == "linear"]
     quad = table[table.data == "quadratic"]

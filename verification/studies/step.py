@@ -34,6 +34,7 @@ from partflow.verification.framework import (
 from partflow.verification.studies.common import plot_history, provenance_note, save_figure
 from partflow.verification.studies.step_common import (
     BAND,
+    CORNER_LABEL,
     FV_FULL_MESHES,
     FV_QUICK_MESHES,
     MESH_CHANGE,
@@ -46,6 +47,8 @@ from partflow.verification.studies.step_common import (
     armaly,
     armaly_at,
     armaly_kind,
+    corner_note,
+    corner_samples,
     count_drift,
     fv_not_steady,
     fv_run,
@@ -169,7 +172,8 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                 if n == max(m for m in meshes if method in plan[m]):
                     path = plot_streamlines(ctx, stepper.problem.mesh, state.u_face, state.v_face,
                                             f"MPPM {method.upper()}, Re = {re}, n_h = {n}, t = {state.time:.4g}",
-                                            f"step_mppm_fields_re{re}_{method}_n{n}", positions=state.positions)
+                                            f"step_mppm_fields_re{re}_{method}_n{n}", positions=state.positions,
+                                            velocities=state.velocities)
                     parts.append(f"Re = {re}, {method.upper()}, n_h = {n}: ![fields]({ctx.figure_link(path)})\n")
         reference = fv_convergence(root, FV_FULL_MESHES if ctx.full else FV_QUICK_MESHES, re, t_end)
         references.append({"Re": re, "FV meshes": ", ".join(map(str, reference.meshes)),
@@ -193,11 +197,13 @@ def study_mppm(ctx: StudyContext) -> StudyResult:
                                 f"not blur: x1 fluctuates in time (std {std / mean:.2%} of its mean over the last "
                                 f"quarter on n_h = {finest}), so two end values differ by that noise as well as by the "
                                 "mesh" + QUICK_NOTE * (not ctx.full), kind=target_kind(ctx.full)))
-        x1_plot = plot_history(ctx.figure_dir / f"step_x1_history_re{re}.png", histories, MONITOR, "x1/S")
+        x1_plot = plot_history(ctx.figure_dir / f"step_x1_history_re{re}.png", histories, MONITOR,
+                               "x1/S from the face velocity (-)", f"MPPM reattachment length x1/S, Re = {re}",
+                               hide=corner_samples, hidden_label=CORNER_LABEL)
         count_plot = plot_history(ctx.figure_dir / f"step_particles_history_re{re}.png", histories, PARTICLES,
-                                  "particles")
+                                  "fluid particles (-)", f"MPPM particle count, Re = {re}")
         parts.append(f"**Re = {re}** x1/S history: ![x1]({ctx.figure_link(x1_plot)}) particle count: "
-                     f"![count]({ctx.figure_link(count_plot)})\n")
+                     f"![count]({ctx.figure_link(count_plot)}) {corner_note(histories)}\n")
     parts.append(provenance_note(runs))
     cpu_frame = pd.DataFrame(cpu)
     seed, _ = read_reference("cpu_time_diffusion.csv")
@@ -293,8 +299,10 @@ def study_sweep(ctx: StudyContext) -> StudyResult:
         ax.plot(frame["Re"], frame["MPPM SD x1/S"], "^-", label=f"MPPM SD n_h = {n}")
     ax.set_xlim(0, 450)
     ax.set_ylim(0, 12)
-    ax.set_xlabel("Re = U_b 2h / nu")
-    ax.set_ylabel("x1 / S")
+    ax.set_xlabel("Re = U_b 2h / nu (-)")
+    ax.set_ylabel("x1/S, reattachment length (-)")
+    ax.set_title("Reattachment length against Re")
+    ax.grid(alpha=0.3)
     ax.legend()
     path = save_figure(fig, ctx.figure_dir / "step_sweep.png")
     markdown = (f"FV to the steady state or t = {STEADY_END:g} (and in --full MPPM SD to t = {START_TIME:g}, the "

@@ -249,27 +249,86 @@ def mppm_face_separation(stepper: Stepper, state: State, n: int, downstream: flo
     return separation_lengths(stepper.problem.mesh, state.u_face, geometry(n, downstream).step_height)
 
 
+#: Most particles drawn in the particle panel of a field figure (an even subsample above it).
+PANEL_PARTICLES = 60_000
+#: Window (time units) and fraction of :func:`corner_samples`.
+CORNER_WINDOW, CORNER_FRACTION = 5.0, 0.5
+CORNER_LABEL = "x1/S of a corner patch (see text)"
+
+
+def corner_samples(t: np.ndarray, x1: np.ndarray) -> np.ndarray:
+    """Samples of a monitored ``x1/S`` history below ``CORNER_FRACTION`` of the largest value over the
+    preceding ``CORNER_WINDOW`` time units. ``x1`` is the end of the first run of ``u < 0`` along the
+    lower wall (:func:`partflow.mppm.step.separation_lengths`); while the secondary corner eddy behind
+    the step forms or vanishes, the near-wall ``u`` in the corner is close to zero and changes sign
+    within a few cells of the step, so for a few steps that first run is a patch at the step, not the
+    primary bubble. Only the figure marks them; the measures the checks judge are unchanged."""
+    t, x1 = np.asarray(t, dtype=float), np.asarray(x1, dtype=float)
+    flagged = np.zeros(x1.shape, dtype=bool)
+    start = 0
+    for k in range(x1.size):
+        while t[start] < t[k] - CORNER_WINDOW:
+            start += 1
+        before = x1[start:k]
+        before = before[np.isfinite(before)]
+        flagged[k] = bool(before.size) and x1[k] < CORNER_FRACTION * before.max()
+    return flagged
+
+
+def corner_note(histories: dict[str, np.ndarray]) -> str:
+    """Report text explaining the samples :func:`corner_samples` marks in ``histories`` (empty without any)."""
+    spans = []
+    for label, history in histories.items():
+        mask = corner_samples(history[:, 0], history[:, MONITOR])
+        if mask.any():
+            times = history[mask, 0]
+            spans.append(f"{label}: {int(mask.sum())} of {mask.size} steps, t = {times.min():.3g}..{times.max():.3g}")
+    if not spans:
+        return ""
+    return ("Grey crosses in the x1/S history: steps whose x1/S is below "
+            f"{CORNER_FRACTION:g} of its largest value over the preceding {CORNER_WINDOW:g} time units ("
+            + "; ".join(spans) + "). The history's x1/S is the end of the first run of u < 0 along the lower wall; "
+            "while the secondary corner eddy behind the step forms or vanishes, u in the corner is close to zero "
+            "and changes sign within a few cells of the step, so that first run is a patch at the step instead of "
+            "the primary bubble. They are drawn apart from the curve, not removed; the checks use the end state "
+            "and the last quarter of the history, not these steps.")
+
+
 def plot_streamlines(ctx: StudyContext, mesh, u_face: np.ndarray, v_face: np.ndarray, title: str, name: str,
-                     positions: np.ndarray | None = None, x_max: float = 12.0) -> Path:
-    """Streamlines of the face field (and the particles, when given) over ``x < x_max``."""
+                     positions: np.ndarray | None = None, velocities: np.ndarray | None = None,
+                     x_max: float = 12.0) -> Path:
+    """Streamlines of the face field over ``x < x_max`` and, when given, the particles coloured by
+    their speed ``|u|/U_b`` (at most ``PANEL_PARTICLES``, rasterised); lengths over the step height
+    ``S = H - 1`` (the inlet channel has height 1)."""
+    step = mesh.upper[1] - 1.0
     xs = np.linspace(mesh.lower[0], min(mesh.upper[0], x_max), 400)
     ys = np.linspace(0.0, mesh.upper[1], 60)
     gx, gy = np.meshgrid(xs, ys)
     u, v = face_velocity_at(mesh, u_face, v_face, np.c_[gx.ravel(), gy.ravel()])
-    fluid = ~((gx < 0.0) & (gy < mesh.upper[1] - 1.0))
+    fluid = ~((gx < 0.0) & (gy < step))
     u = np.where(fluid.ravel(), u, np.nan).reshape(gx.shape)
     v = np.where(fluid.ravel(), v, np.nan).reshape(gx.shape)
-    fig, ax = plt.subplots(figsize=(11, 2.6 if positions is None else 4.6), nrows=1 if positions is None else 2,
-                           squeeze=False)
-    ax[0, 0].streamplot(xs, ys, u, v, density=(4.0, 1.2), linewidth=0.5, arrowsize=0.5, broken_streamlines=False)
-    ax[0, 0].set_title(title, fontsize=9)
+    rows = 1 if positions is None else 2
+    fig, ax = plt.subplots(figsize=(11, 2.7 if rows == 1 else 4.5), nrows=rows, squeeze=False, layout="constrained")
+    ax[0, 0].streamplot(xs / step, ys / step, u, v, density=(4.0, 1.2), linewidth=0.5, arrowsize=0.5,
+                        broken_streamlines=False)
+    ax[0, 0].set_title(f"{title}: streamlines of the face velocity", fontsize=9)
     if positions is not None:
-        keep = positions[:, 0] < x_max
-        ax[1, 0].scatter(positions[keep, 0], positions[keep, 1], s=0.3, c="k")
-        ax[1, 0].set_title("particles", fontsize=9)
+        inside = np.flatnonzero(positions[:, 0] < x_max)
+        stride = max(1, math.ceil(inside.size / PANEL_PARTICLES))
+        keep = inside[::stride]
+        speed = (np.hypot(velocities[keep, 0], velocities[keep, 1]) / BULK_VELOCITY if velocities is not None
+                 else np.zeros(keep.size))
+        dots = ax[1, 0].scatter(positions[keep, 0] / step, positions[keep, 1] / step, s=1.0, c=speed,
+                                cmap="viridis", linewidths=0, rasterized=True)
+        shown = f"{keep.size} particles" + (f" (every {stride}th)" if stride > 1 else "")
+        ax[1, 0].set_title(f"particles at x/S < {x_max / step:.3g}, {shown}, coloured by speed", fontsize=9)
+        if velocities is not None:
+            fig.colorbar(dots, ax=ax[:, 0].tolist(), label="|u| / U_b (-)", fraction=0.02, pad=0.01)
     for a in ax[:, 0]:
-        a.fill_between([mesh.lower[0], 0.0], 0.0, mesh.upper[1] - 1.0, color="0.6")
-        a.set_xlim(mesh.lower[0], min(mesh.upper[0], x_max))
-        a.set_ylim(0.0, mesh.upper[1])
+        a.fill_between([mesh.lower[0] / step, 0.0], 0.0, 1.0, color="0.6")
+        a.set_xlim(mesh.lower[0] / step, min(mesh.upper[0], x_max) / step)
+        a.set_ylim(0.0, mesh.upper[1] / step)
         a.set_aspect("equal")
+        a.set(xlabel="x/S (-)", ylabel="y/S (-)")
     return save_figure(fig, ctx.figure_dir / f"{name}.png")

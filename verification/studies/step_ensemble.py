@@ -36,6 +36,7 @@ from partflow.verification.framework import (
 from partflow.verification.studies.common import plot_history, provenance_note
 from partflow.verification.studies.step_common import (
     BAND,
+    CORNER_LABEL,
     ENSEMBLE_JITTER,
     MESH_CHANGE,
     MONITOR,
@@ -44,6 +45,8 @@ from partflow.verification.studies.step_common import (
     START_TIME,
     armaly_at,
     armaly_kind,
+    corner_note,
+    corner_samples,
     count_drift,
     fv_not_steady,
     late_statistics,
@@ -174,7 +177,8 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
                                 "the ensemble must be large enough to resolve the 3 % target: an interval wider "
                                 "than the target cannot tell a mesh change of 3 % from none"))
     plot = plot_history(ctx.figure_dir / f"step_ensemble_x1_history_re{re}.png", histories, MONITOR,
-                        "x1/S (faces)", f"MPPM SD ensemble, Re = {re}")
+                        "x1/S from the face velocity (-)", f"MPPM SD ensemble: reattachment length x1/S, Re = {re}",
+                        hide=corner_samples, hidden_label=CORNER_LABEL)
     meshes_text = " and ".join(str(n) for n in plan)
     size = (f"Re {re}, n_h = {meshes_text}, to the end time of step_mppm (trimmed to one mesh to fit the full run in "
             "2 h: the mesh change is judged in step_mppm on the lattice runs and on the time mean of x1)"
@@ -198,7 +202,8 @@ def study_ensemble(ctx: StudyContext) -> StudyResult:
                 f"{markdown_table(pd.DataFrame(summary), '{:.4g}')}\n\n"
                 + (f"Mesh change of the ensemble means:\n\n{markdown_table(pd.DataFrame(changes), '{:.4g}')}\n\n"
                    if changes else "")
-                + f"x1/S history of every member: ![x1]({ctx.figure_link(plot)})\n\n{provenance_note(runs)}")
+                + f"x1/S history of every member: ![x1]({ctx.figure_link(plot)}) {corner_note(histories)}\n\n"
+                f"{provenance_note(runs)}")
     tables = {"members": pd.DataFrame(rows), "statistics": pd.DataFrame(summary)}
     if changes:
         tables["changes"] = pd.DataFrame(changes)
