@@ -48,12 +48,12 @@ def coincidences(series: Mapping[str, np.ndarray], rtol: float = COINCIDE_RTOL,
                  x: np.ndarray | Mapping[str, np.ndarray] | None = None, *, log: bool = True) -> dict[str, str]:
     """``{label: earlier label}`` for every series that lies on an earlier one at every point, at the
     same abscissae (``x`` shared, or per label): within ``rtol`` of it (relative) on a log axis, within
-    ``rtol / 5`` of the range of all the series on a linear one (``log=False``); curves a reader would
-    take for one."""
+    ``rtol / 5`` of the range of all the series (or of their largest magnitude, if that is greater) on a
+    linear one (``log=False``); curves a reader would take for one."""
     out: dict[str, str] = {}
     items = [(label, np.asarray(values, dtype=float)) for label, values in series.items()]
     finite = np.concatenate([v[np.isfinite(v)] for _, v in items]) if items else np.zeros(0)
-    spread = float(finite.max() - finite.min()) if finite.size else 0.0
+    spread = float(max(finite.max() - finite.min(), np.abs(finite).max())) if finite.size else 0.0
     for k, (label, a) in enumerate(items):
         for other, b in items[:k]:
             if a.shape != b.shape or not a.size or not _same_x(x, label, other):

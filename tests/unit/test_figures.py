@@ -237,3 +237,28 @@ def test_index_opens_with_the_overview_of_the_run(tmp_path):
     assert link in index and index.index(link) < index.index("| report |")
     assert "1 passed, 1 failed (cpm: tube1: CPM (ramp start) observed order)" in index
     assert Path(tmp_path / "figures" / FIGURE).is_file()
+
+
+def test_step_field_figure_is_in_step_heights_with_particles_coloured_by_speed(tmp_path, saved):
+    from types import SimpleNamespace
+
+    from partflow.mppm.step import StepGeometry
+    from partflow.verification.studies.step_common import plot_streamlines
+
+    mesh = StepGeometry(9).mesh()
+    u_face, v_face = np.ones((mesh.nx + 1, mesh.ny)), np.zeros((mesh.nx, mesh.ny + 1))
+    rng = np.random.default_rng(0)
+    positions = np.c_[rng.uniform(0.0, mesh.upper[0], 500), rng.uniform(mesh.upper[1] - 1.0, mesh.upper[1], 500)]
+    velocities = np.c_[rng.uniform(0.0, 1.5, 500), np.zeros(500)]
+    plot_streamlines(SimpleNamespace(figure_dir=tmp_path), mesh, u_face, v_face, "demo", "fields",
+                     positions=positions, velocities=velocities)
+    (fig,) = saved
+    assert not unlabelled_axes(fig)
+    panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    assert [(ax.get_xlabel(), ax.get_ylabel()) for ax in panels] == [("x/S (-)", "y/S (-)")] * 2
+    assert all(ax.get_aspect() == 1.0 for ax in panels)
+    (dots,) = [c for c in panels[1].collections if c.get_array() is not None]
+    assert dots.get_rasterized() and np.allclose(dots.get_array(), np.hypot(*velocities[positions[:, 0] < 12.0].T))
+    assert any(ax.get_label() == "<colorbar>" and "U_b" in ax.get_ylabel() for ax in fig.axes)
+    step = mesh.upper[1] - 1.0
+    assert panels[0].get_xlim() == pytest.approx((mesh.lower[0] / step, 12.0 / step))

@@ -187,11 +187,12 @@ def plot_fields(ctx: StudyContext, stepper: Stepper, state: State, name: str) ->
     axes[0].scatter(pos[:, 0], pos[:, 1], s=0.3, c="k", linewidths=0, rasterized=True)
     axes[0].set_title(f"particle distribution ({pos.shape[0]} particles)")
     speed = np.hypot(vel[:, 0], vel[:, 1])
-    sc = axes[1].scatter(pos[:, 0], pos[:, 1], s=0.6, c=speed, cmap="viridis", linewidths=0, rasterized=True)
+    sc = axes[1].scatter(pos[:, 0], pos[:, 1], s=float(np.clip(8e3 / pos.shape[0], 0.6, 6.0)), c=speed,
+                         cmap="viridis", linewidths=0, rasterized=True)
     pick = slice(None, None, max(1, pos.shape[0] // 600))
     axes[1].quiver(pos[pick, 0], pos[pick, 1], vel[pick, 0], vel[pick, 1], scale=12, width=0.002)
     fig.colorbar(sc, ax=axes[1], label="|u| / U (-)")
-    axes[1].set_title("particle velocity")
+    axes[1].set_title("particle velocity (colour: speed)")
     psi = stream_function(mesh, state.u_face)
     levels = np.r_[np.linspace(psi.min(), 0.0, 16)[:-1], np.geomspace(1e-6, max(psi.max(), 2e-6), 6)]
     axes[2].contour(mesh.x_faces(), mesh.y_faces(), psi.T, levels=np.unique(levels), colors="k", linewidths=0.6)

@@ -216,8 +216,8 @@ def plot_ghia_deviation(ctx: StudyContext, re: int, u_g: GhiaProfile, v_g: GhiaP
         ax.errorbar(g.grid[g.keep], ghia_values[part] - reference.value[part], yerr=reference.band[part], fmt="o",
                     ms=3, capsize=2)
         ax.axhline(0.0, color="k", lw=0.6)
-        ax.set(xlabel=label, ylabel=f"{what.split()[0]}: Ghia - reference, over U (-)",
-               title=f"Re = {re}: Ghia minus the FV reference, {what} (bars: GCI band)")
+        ax.set(xlabel=label, ylabel=f"{what.split()[0]}: Ghia - reference, over U (-)", title=f"Re = {re}: {what}")
+    fig.suptitle("Ghia et al. minus the FV reference at Ghia's points (bars: the reference's GCI band)")
     return save_figure(fig, ctx.figure_dir / f"cavity_reference_ghia_re{re}.png")
 
 

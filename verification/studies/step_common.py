@@ -298,8 +298,8 @@ def plot_streamlines(ctx: StudyContext, mesh, u_face: np.ndarray, v_face: np.nda
                      positions: np.ndarray | None = None, velocities: np.ndarray | None = None,
                      x_max: float = 12.0) -> Path:
     """Streamlines of the face field over ``x < x_max`` and, when given, the particles coloured by
-    their speed ``|u|/U_b`` (at most ``PANEL_PARTICLES``, rasterised); lengths over the step height
-    ``S = H - 1`` (the inlet channel has height 1)."""
+    their speed ``|u|/U_b`` (at most ``PANEL_PARTICLES``, rasterised, dots sized to the count); lengths
+    over the step height ``S = H - 1`` (the inlet channel has height 1)."""
     step = mesh.upper[1] - 1.0
     xs = np.linspace(mesh.lower[0], min(mesh.upper[0], x_max), 400)
     ys = np.linspace(0.0, mesh.upper[1], 60)
@@ -309,7 +309,7 @@ def plot_streamlines(ctx: StudyContext, mesh, u_face: np.ndarray, v_face: np.nda
     u = np.where(fluid.ravel(), u, np.nan).reshape(gx.shape)
     v = np.where(fluid.ravel(), v, np.nan).reshape(gx.shape)
     rows = 1 if positions is None else 2
-    fig, ax = plt.subplots(figsize=(11, 2.7 if rows == 1 else 4.5), nrows=rows, squeeze=False, layout="constrained")
+    fig, ax = plt.subplots(figsize=(11, 2.3 if rows == 1 else 4.5), nrows=rows, squeeze=False, layout="constrained")
     ax[0, 0].streamplot(xs / step, ys / step, u, v, density=(4.0, 1.2), linewidth=0.5, arrowsize=0.5,
                         broken_streamlines=False)
     ax[0, 0].set_title(f"{title}: streamlines of the face velocity", fontsize=9)
@@ -319,7 +319,8 @@ def plot_streamlines(ctx: StudyContext, mesh, u_face: np.ndarray, v_face: np.nda
         keep = inside[::stride]
         speed = (np.hypot(velocities[keep, 0], velocities[keep, 1]) / BULK_VELOCITY if velocities is not None
                  else np.zeros(keep.size))
-        dots = ax[1, 0].scatter(positions[keep, 0] / step, positions[keep, 1] / step, s=1.0, c=speed,
+        size = float(np.clip(4e4 / max(keep.size, 1), 1.0, 6.0))
+        dots = ax[1, 0].scatter(positions[keep, 0] / step, positions[keep, 1] / step, s=size, c=speed,
                                 cmap="viridis", linewidths=0, rasterized=True)
         shown = f"{keep.size} particles" + (f" (every {stride}th)" if stride > 1 else "")
         ax[1, 0].set_title(f"particles at x/S < {x_max / step:.3g}, {shown}, coloured by speed", fontsize=9)
