@@ -11,21 +11,18 @@ fails, or when a study returns no check at all.
 
 from __future__ import annotations
 
-import io
 import math
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from enum import StrEnum
-from importlib import resources
 from pathlib import Path
 from typing import TypeVar
 
 import pandas as pd
 
-T = TypeVar("T")
+from partflow.reference_tables import REFERENCE_PACKAGE, read_reference  # noqa: F401 (the studies' reader)
 
-#: The package whose data files are the reference tables (the checkout's ``reference_data/``).
-REFERENCE_PACKAGE = "partflow.reference_data"
+T = TypeVar("T")
 
 
 class Kind(StrEnum):
@@ -166,14 +163,6 @@ def register(name: str, report: str) -> Callable[[StudyFunction], StudyFunction]
         return function
 
     return decorate
-
-
-def read_reference(filename: str) -> tuple[pd.DataFrame, list[str]]:
-    """Read ``reference_data/<filename>`` (package data of :data:`REFERENCE_PACKAGE`, read through
-    ``importlib.resources``, so a wheel reads its own copy); return the table and its ``#`` comment header lines."""
-    text = resources.files(REFERENCE_PACKAGE).joinpath(filename).read_text(encoding="utf-8")
-    header = [line for line in text.splitlines() if line.startswith("#")]
-    return pd.read_csv(io.StringIO(text), comment="#"), header
 
 
 def markdown_table(frame: pd.DataFrame, float_format: str = "{:.4e}") -> str:

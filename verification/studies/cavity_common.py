@@ -26,9 +26,9 @@ from partflow.mppm.diagnostics import (  # noqa: E402
     stream_function,
 )
 from partflow.mppm.solver import Settings, State, Stepper  # noqa: E402
+from partflow.reference_tables import GhiaProfile, ghia  # noqa: E402,F401 (GhiaProfile: for the cavity studies)
 from partflow.verification.framework import (  # noqa: E402
     StudyContext,
-    read_reference,
 )
 from partflow.verification.studies.common import cached_mac_run, run_or_last_checkpoint, save_figure  # noqa: E402
 
@@ -43,40 +43,6 @@ SETUP_MPPM = ("unit square, lid u = 1, rho = 1, nu = 1/Re, start from rest; pres
               "average")
 SETUP_FV = (f"staggered MAC mesh n x n, central differences, explicit Euler + projection, "
             f"dt = min(0.5 h/|u|, 0.2 h^2 Re, 1/(Re |u|^2)), run to max|du/dt| < {FV_TOLERANCE:g} or t = 100")
-
-
-@dataclass(frozen=True)
-class GhiaProfile:
-    """Ghia points of one Re on one centreline: coordinates as printed (four decimals), values, kept
-    mask, dagger marks, and the exact coordinates ``(pt - 1)/128`` of Ghia's 129-point grid."""
-
-    coord: np.ndarray
-    value: np.ndarray
-    keep: np.ndarray
-    marked: np.ndarray
-    grid: np.ndarray
-
-
-def ghia(re: int) -> tuple[GhiaProfile, GhiaProfile]:
-    """``(u on x = 0.5 at y, v on y = 0.5 at x)`` for ``Re = re`` with the exclusions of the docstring."""
-    flags, _ = read_reference("ghia1982_flagged_entries.csv")
-    out = []
-    for table, name, column in (("I", "ghia1982_table1_u_vertical_centerline.csv", "y"),
-                                ("II", "ghia1982_table2_v_horizontal_centerline.csv", "x")):
-        frame, _ = read_reference(name)
-        coord = frame[column].to_numpy(float)
-        value = frame[f"{'u' if table == 'I' else 'v'}_Re{re}"].to_numpy(float)
-        keep = (coord > 0.0) & (coord < 1.0)
-        marked = np.zeros_like(keep)
-        for row in flags[(flags.table == table) & (flags.Re == re)].itertuples():
-            hit = np.isclose(coord, row.coord)
-            issue = row.issue.lower()
-            if "exclude" in issue or "probably wrong" in issue:
-                keep &= ~hit
-            else:
-                marked |= hit
-        out.append(GhiaProfile(coord, value, keep, marked, (frame["pt"].to_numpy(float) - 1.0) / 128.0))
-    return out[0], out[1]
 
 
 def centreline_points(coords: np.ndarray, vertical: bool) -> np.ndarray:

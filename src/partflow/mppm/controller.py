@@ -2,10 +2,12 @@
 
 The solver objects (:class:`~partflow.mppm.solver.Problem`, :class:`~partflow.mppm.solver.Settings`,
 :class:`~partflow.mppm.solver.State`, :class:`~partflow.mppm.solver.Stepper`) advance one step;
-this module advances a run: :func:`run` to an end time (or a steady state) with periodic
-checkpoints, :func:`run_resumable` resuming from a checkpoint or continuing a shorter run, and
-:func:`save_state`/:func:`load_state` for the checkpoint files (compressed numpy with JSON
-metadata, :mod:`partflow.io`).
+this module advances a run: :func:`run` to an end time (or a steady state) with checkpoints every
+so many steps and every so many seconds of wall time, and a clean stop when asked (a signal:
+:class:`RunInterrupted`), :func:`run_resumable` resuming from a checkpoint or continuing a shorter
+run, and :func:`save_state`/:func:`load_state` for the checkpoint files (compressed numpy with JSON
+metadata and a checksum verified on load, :mod:`partflow.io`; with ``keep_previous`` the checkpoint
+replaced is kept as :func:`previous_checkpoint`, so the last two are on disk).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ from __future__ import annotations
 import math
 import time as wallclock
 import zipfile
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
@@ -44,12 +47,33 @@ STATE_SCALARS = ("time", "step", "reference_time", "residual", "diffusion_second
                  "compile_seconds", "removed", "added", "left")
 
 
-def save_state(path: str | Path, state: State, meta: dict[str, object]) -> Path:
-    """Checkpoint ``state`` with the case/settings ``meta`` (see :func:`partflow.io.save_checkpoint`)."""
+def previous_checkpoint(path: str | Path) -> Path:
+    """Where the checkpoint that ``path`` replaced is kept: ``checkpoint.npz`` -> ``checkpoint_previous.npz``."""
+    target = Path(path)
+    return target.with_name(f"{target.stem}_previous{target.suffix}")
+
+
+def save_state(path: str | Path, state: State, meta: dict[str, object], keep_previous: bool = False) -> Path:
+    """Checkpoint ``state`` with the case/settings ``meta`` (see :func:`partflow.io.save_checkpoint`),
+    and ``written_by``, the code of this process (:func:`partflow.provenance.code_provenance`: partflow
+    version, revision, solver sources, libraries); ``keep_previous``: keep the file it replaces as
+    :func:`previous_checkpoint`."""
     arrays = {name: getattr(state, name) for name in STATE_ARRAYS if getattr(state, name) is not None}
     arrays["history"] = state.history_array()
     scalars = {name: getattr(state, name) for name in STATE_SCALARS}
-    return save_checkpoint(path, arrays, {"state": scalars, "provenance": state.provenance, **meta})
+    return save_checkpoint(path, arrays, {"state": scalars, "provenance": state.provenance, **meta,
+                                          "written_by": code_provenance()},
+                           previous=previous_checkpoint(path) if keep_previous else None)
+
+
+class RunInterrupted(Exception):  # noqa: N818 (a stop the caller asked for, not an error)
+    """:func:`run` stopped because ``stop()`` said so; ``state`` is where it stopped and
+    ``checkpoint`` the checkpoint written there (None without a checkpoint path)."""
+
+    def __init__(self, state: State, checkpoint: str | None) -> None:
+        super().__init__(f"run stopped at step {state.step}, t = {state.time:.6g}; checkpoint: {checkpoint}")
+        self.state = state
+        self.checkpoint = checkpoint
 
 
 def load_state(path: str | Path) -> tuple[State, dict[str, object]]:
@@ -99,24 +123,43 @@ def describe_provenance(state: State, steps: bool = True) -> str:
 def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float | None = None,
         checkpoint_path: str | Path | None = None, checkpoint_every: int = 0,
         meta: dict[str, object] | None = None, callback: Callback | None = None,
-        resumed_from: str | Path | None = None) -> State:
+        resumed_from: str | Path | None = None, checkpoint_seconds: float | None = None,
+        keep_previous: bool = False, stop: Callable[[], bool] | None = None) -> State:
     """Advance ``state`` to ``t_end`` (or until the steady residual drops below ``steady_tolerance``).
 
-    Every ``checkpoint_every`` steps (0: never) and at the end the state is written to
-    ``checkpoint_path`` with ``meta``. A non-finite field, a speed above the blow-up limit or a
-    degenerate SD neighbourhood stops the run with :class:`SimulationBlowUpError` naming the step
-    and time (the time at the start of the failing step) and the last checkpoint (which is kept).
-    ``callback(state)`` runs after every step. ``resumed_from``: the checkpoint ``state`` was loaded
-    from, named as the last checkpoint until a newer one is written.
+    Every ``checkpoint_every`` steps (0: never), once ``checkpoint_seconds`` of wall time have passed
+    since the last checkpoint (None: never), and at the end the state is written to
+    ``checkpoint_path`` with ``meta`` (``keep_previous``: the last two checkpoints are kept,
+    :func:`save_state`). A non-finite field, a speed above the blow-up limit or a degenerate SD
+    neighbourhood stops the run with :class:`SimulationBlowUpError` naming the step and time (the
+    time at the start of the failing step) and the last checkpoint (which is kept).
+    ``callback(state)`` runs after every step. ``stop()`` is asked before every step: when it is true
+    the state (all steps taken whole) is checkpointed and :class:`RunInterrupted` raised.
+    ``resumed_from``: the checkpoint ``state`` was loaded from, named as the last checkpoint until a
+    newer one is written.
     """
     t_end = check_real("t_end", t_end, low=0.0, low_open=True)
     if steady_tolerance is not None:
         check_real("steady_tolerance", steady_tolerance, low=0.0, low_open=True)
-    if checkpoint_every and checkpoint_path is None:
-        raise InvalidArgumentError("checkpoint_every > 0 needs a checkpoint_path")
+    if checkpoint_seconds is not None:
+        check_real("checkpoint_seconds", checkpoint_seconds, low=0.0, low_open=True)
+    if (checkpoint_every or checkpoint_seconds is not None) and checkpoint_path is None:
+        raise InvalidArgumentError("checkpoint_every > 0 or checkpoint_seconds needs a checkpoint_path")
     settings_meta = {"settings": asdict(stepper.settings), **(meta or {})}
     last_checkpoint: str | None = None if resumed_from is None else str(resumed_from)
+    last_saved = wallclock.perf_counter()
+
+    def save() -> str | None:
+        nonlocal last_saved
+        if checkpoint_path is None:
+            return last_checkpoint
+        written = str(save_state(checkpoint_path, state, settings_meta, keep_previous))
+        last_saved = wallclock.perf_counter()
+        return written
+
     while state.time < t_end * (1.0 - 1e-12):
+        if stop is not None and stop():
+            raise RunInterrupted(state, save())
         started = wallclock.perf_counter()
         start_step, start_time = state.step, state.time
         try:
@@ -133,12 +176,12 @@ def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float
         check_blowup(state, stepper.problem, stepper.settings, last_checkpoint)
         if callback is not None:
             callback(state)
-        if checkpoint_every and state.step % checkpoint_every == 0:
-            last_checkpoint = str(save_state(checkpoint_path, state, settings_meta))  # type: ignore[arg-type]
+        due = checkpoint_seconds is not None and wallclock.perf_counter() - last_saved >= checkpoint_seconds
+        if (checkpoint_every and state.step % checkpoint_every == 0) or due:
+            last_checkpoint = save()
         if steady_tolerance is not None and state.residual < steady_tolerance:
             break
-    if checkpoint_path is not None:
-        save_state(checkpoint_path, state, settings_meta)
+    save()
     return state
 
 
