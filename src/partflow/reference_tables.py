@@ -50,19 +50,20 @@ def ghia_reynolds() -> tuple[int, ...]:
     return tuple(int(name[4:]) for name in frame.columns if name.startswith("u_Re"))
 
 
-def ghia(re: int) -> tuple[GhiaProfile, GhiaProfile]:
-    """``(u on x = 0.5 at y, v on y = 0.5 at x)`` for ``Re = re`` with the exclusions of the module docstring."""
-    if re not in ghia_reynolds():
-        raise InvalidArgumentError(f"Ghia et al. tabulate Re = {', '.join(map(str, ghia_reynolds()))}, not {re!r}")
+def ghia(reynolds: int) -> tuple[GhiaProfile, GhiaProfile]:
+    """``(u on x = 0.5 at y, v on y = 0.5 at x)`` at ``reynolds`` with the exclusions of the module docstring."""
+    if reynolds not in ghia_reynolds():
+        raise InvalidArgumentError(f"reynolds = {reynolds!r}: Ghia et al. tabulate Re = "
+                                   f"{', '.join(map(str, ghia_reynolds()))}")
     flags, _ = read_reference("ghia1982_flagged_entries.csv")
     out = []
     for table, name, column in (("I", GHIA_U, "y"), ("II", GHIA_V, "x")):
         frame, _ = read_reference(name)
         coord = frame[column].to_numpy(float)
-        value = frame[f"{'u' if table == 'I' else 'v'}_Re{re}"].to_numpy(float)
+        value = frame[f"{'u' if table == 'I' else 'v'}_Re{reynolds}"].to_numpy(float)
         keep = (coord > 0.0) & (coord < 1.0)
         marked = np.zeros_like(keep)
-        for row in flags[(flags.table == table) & (flags.Re == re)].itertuples():
+        for row in flags[(flags.table == table) & (flags.Re == reynolds)].itertuples():
             hit = np.isclose(coord, row.coord)
             issue = row.issue.lower()
             if "exclude" in issue or "probably wrong" in issue:

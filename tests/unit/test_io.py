@@ -10,7 +10,6 @@ from partflow.io import CorruptCheckpointError, load_checkpoint, save_checkpoint
 from partflow.vtk_files import read_pvd, write_mesh_vtu, write_particles_vtu, write_pvd
 
 
-
 def test_particle_vtu_reads_back_in_meshio(tmp_path):
     meshio = pytest.importorskip("meshio")  # in the test extras: an independent VTK reader
     pos = np.random.default_rng(0).random((5, 2))
@@ -29,7 +28,8 @@ def test_mesh_vtu_orders_cells_x_fastest(tmp_path):
     meshio = pytest.importorskip("meshio")
     field = np.arange(6.0).reshape(3, 2)  # (nx, ny)
     velocity = np.stack([field, -field], axis=-1)
-    path = write_mesh_vtu(tmp_path / "m.vtu", (1.0, 2.0), (0.5, 0.25), (3, 2), {"pressure": field, "velocity": velocity})
+    path = write_mesh_vtu(tmp_path / "m.vtu", (1.0, 2.0), (0.5, 0.25), (3, 2),
+                          {"pressure": field, "velocity": velocity})
     mesh = meshio.read(path)
     assert mesh.points.shape == (12, 3) and [block.type for block in mesh.cells] == ["quad"]
     corners = mesh.points[mesh.cells[0].data][:, :, :2]  # (cells, 4, 2)

@@ -25,7 +25,7 @@ def test_run_writes_vtk_npz_history_and_resumes(tmp_path, capsys):
     out = tmp_path / "cavity"
     common = ["run", "cavity", "--re", "100", "--mesh", "8", "--out", str(out), "--no-progress"]
     assert main(common + ["--t-end", "1.0", "--checkpoint-every", "4", "--output-every", "0.5"]) == 0
-    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtk", "mesh_0002.vtk", "fields_0002.npz"):
+    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtu", "mesh_0002.vtu", "run.pvd", "fields_0002.npz"):
         assert (out / name).exists(), name
     arrays, meta = load_checkpoint(out / "checkpoint.npz")
     assert meta["state"]["time"] == pytest.approx(1.0) and meta["case"]["cells"] == 8
@@ -55,7 +55,7 @@ def test_step_runs_and_resumes(tmp_path, capsys):
     out = tmp_path / "step"
     common = ["run", "step", "--re", "100", "--mesh", "6", "--downstream", "6", "--out", str(out), "--no-progress"]
     assert main(common + ["--t-end", "0.5", "--checkpoint-every", "4", "--output-every", "0.25"]) == 0
-    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtk", "mesh_0002.vtk", "fields_0002.npz"):
+    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtu", "mesh_0002.vtu", "run.pvd", "fields_0002.npz"):
         assert (out / name).exists(), name
     _, meta = load_checkpoint(out / "checkpoint.npz")
     assert meta["case"]["inlet_cells"] == 6 and meta["case"]["downstream"] == 6.0

@@ -16,8 +16,9 @@ from partflow.verification.studies.common import MAC_SCALARS, cached_mac_run
 
 
 def test_import_closure_follows_imports_and_not_whole_packages():
-    names = {path.relative_to(provenance.PACKAGE).as_posix() for path in provenance.import_closure(("partflow.io",))}
-    assert {"io.py", "__init__.py", "errors.py", "validation.py", "kernel_cache.py"} <= names
+    closure = provenance.import_closure(("partflow.vtk_files",))
+    names = {path.relative_to(provenance.PACKAGE).as_posix() for path in closure}
+    assert {"vtk_files.py", "io.py", "__init__.py", "errors.py", "validation.py", "kernel_cache.py"} <= names
     assert not any(name.startswith(("mppm/", "cpm/", "operators/")) for name in names)
     mppm = {path.relative_to(provenance.PACKAGE).as_posix() for path in provenance.import_closure(("partflow.mppm",))}
     assert {"mppm/step.py", "mppm/impl/kernels.py", "operators/impl/operator_kernels.py"} <= mppm

@@ -147,14 +147,16 @@ def run(stepper: Stepper, state: State, t_end: float, *, steady_tolerance: float
         raise InvalidArgumentError("checkpoint_every > 0 or checkpoint_seconds needs a checkpoint_path")
     settings_meta = {"settings": asdict(stepper.settings), **(meta or {})}
     last_checkpoint: str | None = None if resumed_from is None else str(resumed_from)
-    last_saved = wallclock.perf_counter()
+    last_saved, saved_step = wallclock.perf_counter(), -1
 
     def save() -> str | None:
-        nonlocal last_saved
-        if checkpoint_path is None:
+        """Checkpoint the state, unless this call did at this step already (the previous checkpoint
+        stays a different one)."""
+        nonlocal last_saved, saved_step
+        if checkpoint_path is None or saved_step == state.step:
             return last_checkpoint
         written = str(save_state(checkpoint_path, state, settings_meta, keep_previous))
-        last_saved = wallclock.perf_counter()
+        last_saved, saved_step = wallclock.perf_counter(), state.step
         return written
 
     while state.time < t_end * (1.0 - 1e-12):
