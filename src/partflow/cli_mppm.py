@@ -51,11 +51,10 @@ from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowU
 from partflow.io import CorruptCheckpointError
 from partflow.mppm.controller import RunInterrupted, code_mismatch, load_state, run, settings_from_meta
 from partflow.mppm.solver import HISTORY_COLUMNS, State, Stepper
-from partflow.run_directory import CORRUPT, HISTORY, PREVIOUS, RunDirectory
+from partflow.run_directory import CHECKPOINT, CORRUPT, HISTORY, PREVIOUS, RunDirectory
 from partflow.run_summary import headline
 from partflow.validation import check_integer, check_output_directory, check_real
 
-CHECKPOINT_NAME = "checkpoint.npz"
 #: Exit status of a run stopped by a signal: 128 + the signal's number (SIGINT 130, SIGTERM 143).
 SIGNAL_EXIT = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
@@ -76,10 +75,10 @@ def _add_case(subparsers: argparse._SubParsersAction, spec: CaseSpec) -> None:
                         help="wall-clock seconds between checkpoints (> 0; default 60)")
     parser.add_argument("--output-every", type=float, default=10.0,
                         help="time between VTK/npz outputs (the final state is always written)")
-    parser.add_argument("--resume", action="store_true", help=f"continue from OUT/{CHECKPOINT_NAME}; flags given "
+    parser.add_argument("--resume", action="store_true", help=f"continue from OUT/{CHECKPOINT}; flags given "
                         "with it must match the checkpoint's case and settings")
     parser.add_argument("--resume-previous", action="store_true",
-                        help=f"with --resume: when OUT/{CHECKPOINT_NAME} is corrupt, continue from OUT/{PREVIOUS} "
+                        help=f"with --resume: when OUT/{CHECKPOINT} is corrupt, continue from OUT/{PREVIOUS} "
                         f"(the corrupt file is kept as {CORRUPT})")
     parser.add_argument("--overwrite", action="store_true", help="replace a run already in OUT")
     parser.add_argument("--continue-with-this-code", action="store_true",

@@ -38,7 +38,8 @@ def test_run_writes_vtk_npz_history_and_resumes(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("bad", [["--re", "0"], ["--re", "-10"], ["--mesh", "3"], ["--t-end", "0"],
-                                 ["--t-end", "-1"], ["--dt", "5"], ["--cfl", "3"], ["--checkpoint-every", "0"]])
+                                 ["--t-end", "-1"], ["--dt", "5"], ["--cfl", "3"], ["--checkpoint-every", "0"],
+                                 ["--checkpoint-seconds", "0"], ["--checkpoint-seconds", "nan"], ["--resume-previous"]])
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, bad):
     argv = ["run", "cavity", "--re", "100", "--mesh", "8", "--t-end", "0.2", "--out", str(tmp_path), "--no-progress"]
     assert main(argv + bad) == 2
