@@ -66,7 +66,7 @@ def save_state(path: str | Path, state: State, meta: dict[str, object], keep_pre
                            previous=previous_checkpoint(path) if keep_previous else None)
 
 
-class RunInterrupted(Exception):  # noqa: N818 (a stop the caller asked for, not an error)
+class RunInterrupted(Exception):
     """:func:`run` stopped because ``stop()`` said so; ``state`` is where it stopped and
     ``checkpoint`` the checkpoint written there (None without a checkpoint path)."""
 
