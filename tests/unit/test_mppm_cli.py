@@ -25,7 +25,7 @@ def test_run_writes_vtk_npz_history_and_resumes(tmp_path, capsys):
     out = tmp_path / "cavity"
     common = ["run", "cavity", "--re", "100", "--mesh", "8", "--out", str(out), "--no-progress"]
     assert main(common + ["--t-end", "1.0", "--checkpoint-every", "4", "--output-every", "0.5"]) == 0
-    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtk", "mesh_0002.vtk", "fields_0002.npz"):
+    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtu", "mesh_0002.vtu", "run.pvd", "fields_0002.npz"):
         assert (out / name).exists(), name
     arrays, meta = load_checkpoint(out / "checkpoint.npz")
     assert meta["state"]["time"] == pytest.approx(1.0) and meta["case"]["cells"] == 8
@@ -38,7 +38,8 @@ def test_run_writes_vtk_npz_history_and_resumes(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("bad", [["--re", "0"], ["--re", "-10"], ["--mesh", "3"], ["--t-end", "0"],
-                                 ["--t-end", "-1"], ["--dt", "5"], ["--cfl", "3"], ["--checkpoint-every", "0"]])
+                                 ["--t-end", "-1"], ["--dt", "5"], ["--cfl", "3"], ["--checkpoint-every", "0"],
+                                 ["--checkpoint-seconds", "0"], ["--checkpoint-seconds", "nan"], ["--resume-previous"]])
 def test_bad_arguments_exit_2_with_one_line(tmp_path, capsys, bad):
     argv = ["run", "cavity", "--re", "100", "--mesh", "8", "--t-end", "0.2", "--out", str(tmp_path), "--no-progress"]
     assert main(argv + bad) == 2
@@ -55,7 +56,7 @@ def test_step_runs_and_resumes(tmp_path, capsys):
     out = tmp_path / "step"
     common = ["run", "step", "--re", "100", "--mesh", "6", "--downstream", "6", "--out", str(out), "--no-progress"]
     assert main(common + ["--t-end", "0.5", "--checkpoint-every", "4", "--output-every", "0.25"]) == 0
-    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtk", "mesh_0002.vtk", "fields_0002.npz"):
+    for name in ("checkpoint.npz", "history.csv", "particles_0000.vtu", "mesh_0002.vtu", "run.pvd", "fields_0002.npz"):
         assert (out / name).exists(), name
     _, meta = load_checkpoint(out / "checkpoint.npz")
     assert meta["case"]["inlet_cells"] == 6 and meta["case"]["downstream"] == 6.0
