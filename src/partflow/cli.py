@@ -1,14 +1,19 @@
 """Command-line interface: ``partflow verify``, ``partflow studies``, ``partflow run CASE``, ``partflow
 warmup`` and ``partflow --version`` (also as ``python -m partflow``). A run whose kernels are not in
-numba's cache says so before its first step (:func:`partflow.kernels.compile_visibly`)."""
+numba's cache says so before its first step (:func:`partflow.kernels.compile_visibly`).
+
+The global options ``--threads N`` and ``--wait-policy`` (before the sub-command; also
+``PARTFLOW_THREADS`` and ``OMP_WAIT_POLICY``) are put into effect before numba is imported
+(:mod:`partflow.thread_settings`)."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
-from partflow import __version__
+from partflow import __version__, thread_settings
 from partflow.cli_common import Parser, print_error
 from partflow.errors import InvalidArgumentError
 from partflow.validation import check_output_directory
@@ -36,6 +41,14 @@ def _add_run_commands(run_parsers: argparse._SubParsersAction) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = Parser(prog="partflow", description=__doc__)
     parser.add_argument("--version", action="version", version=f"partflow {__version__}")
+    cores = thread_settings.usable_cores()
+    parser.add_argument("--threads", metavar="N",
+                        help=f"numba threads, 1 to the usable cores ({cores} here); default: "
+                             f"{thread_settings.THREADS_VARIABLE}, else NUMBA_NUM_THREADS, else every usable core")
+    parser.add_argument("--wait-policy", choices=tuple(thread_settings.WAIT_POLICIES),
+                        help="how idle OpenMP workers of numba's omp layer wait: passive (sleep at once; the default "
+                             "unless OMP_WAIT_POLICY is set), active (spin), libgomp (libgomp's own default: spin a "
+                             "while, then sleep, which stalls runs when other jobs share the cores)")
     commands = parser.add_subparsers(dest="command", required=True)
     verify = commands.add_parser("verify", help="run verification studies and write reports")
     verify.add_argument("--study", action="append", default=[], metavar="NAME",
@@ -56,6 +69,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:  # before build_parser, whose commands import numba
+        thread_settings.apply(thread_settings.resolve(thread_settings.global_options(argv), os.environ))
+    except InvalidArgumentError as error:
+        print_error(str(error))
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command in ("verify", "studies"):
