@@ -27,12 +27,15 @@ PYTHON = _first_installed_python()
 
 
 def _environment(wait_policy: str | None = "PASSIVE") -> dict[str, str]:
-    """Thread settings of a session: numba threads = the cores we may use (or NUMBA_NUM_THREADS), one
-    BLAS thread (OpenBLAS threads contend with numba's pool on small vectors), and the OpenMP wait
-    policy of numba's workers: the environment's, else ``wait_policy`` (None: libgomp's default,
-    spin for a while and then sleep)."""
+    """Thread settings of a session, those the ``partflow`` command chooses by itself
+    (``partflow.thread_settings``) made explicit for the sessions that run numba inside pytest:
+    numba threads = PARTFLOW_THREADS, else NUMBA_NUM_THREADS, else the cores we may use; one BLAS
+    thread (OpenBLAS threads contend with numba's pool on small vectors); and the OpenMP wait policy
+    of numba's workers: the environment's, else ``wait_policy`` (None: libgomp's default, spin for a
+    while and then sleep, which stalls runs when other jobs share the cores)."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    env = {"NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS", str(cores)), "MPLBACKEND": "Agg",
+    threads = os.environ.get("PARTFLOW_THREADS") or os.environ.get("NUMBA_NUM_THREADS") or str(cores)
+    env = {"NUMBA_NUM_THREADS": threads, "MPLBACKEND": "Agg",
            "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS", "1")}
     policy = os.environ.get("OMP_WAIT_POLICY") or wait_policy
     if policy is not None:
@@ -66,9 +69,10 @@ def mutants(session: nox.Session) -> None:
 def benchmarks(session: nox.Session) -> None:
     """pytest-benchmark suite; writes reports/benchmarks.md.
 
-    The suite runs with libgomp's default wait policy (what ``partflow run`` gets), then the MPPM full
-    steps once more with sleeping workers (``OMP_WAIT_POLICY=PASSIVE``, what the tests and verify
-    sessions use, the safer choice when other jobs share the cores); the report shows both."""
+    The suite runs with libgomp's default wait policy (``partflow --wait-policy libgomp``), then the MPPM
+    full steps once more with sleeping workers (``OMP_WAIT_POLICY=PASSIVE``, what ``partflow run`` and the
+    tests and verify sessions use, the safer choice when other jobs share the cores); the report shows
+    both, and the threading table of ``benchmarks/threading_table.py`` where ``reports/threading.md`` exists."""
     session.install("-e", ".[test]")
     os.makedirs("reports", exist_ok=True)
     targets = session.posargs or ["benchmarks"]

@@ -3,7 +3,8 @@
 numba's OpenMP threading layer (libgomp) lets idle workers spin for a while between parallel regions
 before they sleep, unless ``OMP_WAIT_POLICY`` says otherwise. The suite runs with whatever the
 environment sets (``nox -s benchmarks`` runs it with libgomp's default, then the full steps once more
-with ``PASSIVE``, sleeping workers, the better choice when other jobs share the cores); every threaded
+with ``PASSIVE``, sleeping workers, partflow's default and the better choice when other jobs share the
+cores: ``benchmarks/threading_table.py``); every threaded
 benchmark records the policy in its ``extra_info`` ("default" when unset).
 """
 

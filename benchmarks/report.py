@@ -3,7 +3,8 @@
 Usage: python benchmarks/report.py reports/benchmarks.json reports/benchmarks.md [MORE.json ...]
 
 Further JSON files (the full steps rerun under another OpenMP wait policy) add their full-step rows
-to the particle-steps table.
+to the particle-steps table. The threading table (``reports/threading.md``, written by
+``benchmarks/threading_table.py``) is included as a section where it exists.
 """
 
 from __future__ import annotations
@@ -16,6 +17,10 @@ import sys
 from collections import defaultdict
 from datetime import UTC, datetime
 from pathlib import Path
+
+from threading_table import as_section
+
+THREADING_REPORT = Path("reports") / "threading.md"
 
 
 def _machine(data: dict) -> list[str]:
@@ -103,9 +108,10 @@ def _step_rate_section(rows: list[dict]) -> list[str]:
         return []
     lines = ["## MPPM: particle-steps per second of a full step", "",
              "Target (issues 3 and 4): >= 1 M particle-steps per second on 2 cores with about 30 neighbours. "
-             "'default': libgomp's wait policy (idle numba workers spin for a while, then sleep), what "
-             "`partflow run` gets; 'PASSIVE': workers sleep at once (the tests and verify sessions), the "
-             "safer choice when other jobs share the cores."
+             "'default': libgomp's wait policy (idle numba workers spin for a while, then sleep; `partflow "
+             "--wait-policy libgomp`); 'PASSIVE': workers sleep at once, what `partflow run` and the tests and "
+             "verify sessions get, the safer choice when other jobs share the cores (the threading table "
+             "below)."
              + (" Each configuration runs in blocks interleaved with the others (every method and thread count "
                 "of a block before the next block, each block on a fresh copy of the same evolved cloud), so a "
                 "slow stretch of the shared host slows all of them alike; the median and the fastest round pool "
@@ -199,6 +205,8 @@ def render(data: dict, reruns: tuple[dict, ...] = ()) -> str:
         if cavity.exists():
             lines += [f"## Cavity: CPU time of the diffusion operator ({size}, study cavity_cpu_time)", "",
                       cavity.read_text(encoding="utf-8").split("\n", 1)[1], ""]
+    if THREADING_REPORT.exists():
+        lines += [as_section(THREADING_REPORT.read_text(encoding="utf-8"))]
     return "\n".join(lines)
 
 
