@@ -141,17 +141,25 @@ def summarise(samples: dict[Configuration, dict[str, list[float]]]) -> list[Row]
             for config, times in samples.items()]
 
 
-def verdict(rows: Sequence[Row]) -> str:
+def verdict(rows: Sequence[Row], default: Configuration | None = None) -> str:
     """Which configuration has the best worst case, and whether its idle median is within
-    :data:`IDLE_MARGIN` of the best idle median."""
+    :data:`IDLE_MARGIN` of the best idle median; with ``default``, how partflow's defaults compare."""
     best = min(rows, key=lambda row: row.worst)
     fastest = min(rows, key=lambda row: row.idle)
     excess = best.idle / fastest.idle - 1
     within = "within" if excess <= IDLE_MARGIN else "not within"
     which = "loaded" if best.loaded >= best.idle else "idle"
-    return (f"Best worst case: **{best.config.label}** ({best.worst:.2f} s, {which}); "
+    text = (f"Best worst case: **{best.config.label}** ({best.worst:.2f} s, {which}); "
             f"its idle median {best.idle:.2f} s is {100 * excess:.0f} % above the best idle median "
             f"({fastest.config.label}, {fastest.idle:.2f} s): {within} {100 * IDLE_MARGIN:.0f} %.")
+    mine = next((row for row in rows if row.config == default), None)
+    if mine is not None and mine is not best:
+        text += (f" partflow's defaults ({mine.config.label}): worst case {mine.worst:.2f} s, "
+                 f"{100 * (mine.worst / best.worst - 1):.0f} % above the best worst case; idle median "
+                 f"{100 * (mine.idle / fastest.idle - 1):.0f} % above the best.")
+    elif mine is not None:
+        text += " These are partflow's defaults."
+    return text
 
 
 def render(rows: Sequence[Row], samples: dict[Configuration, dict[str, list[float]]], facts: Sequence[str],
@@ -176,7 +184,7 @@ def render(rows: Sequence[Row], samples: dict[Configuration, dict[str, list[floa
         mark = " (partflow's defaults)" if row.config == default else ""
         lines.append(f"| {row.config.label}{mark} | {row.idle:.2f} | {row.loaded:.2f} | {row.loaded / row.idle:.2f} | "
                      f"{row.idle / best_idle:.2f} | {row.worst / best_idle:.2f} |")
-    lines += ["", verdict(rows), "", "Every run (seconds, in round order):", "",
+    lines += ["", verdict(rows, default), "", "Every run (seconds, in round order):", "",
               "| configuration | idle | loaded |", "|---|---|---|"]
     for config, times in samples.items():
         lines.append(f"| {config.label} | {', '.join(f'{t:.1f}' for t in times['idle'])} | "

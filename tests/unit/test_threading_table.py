@@ -69,7 +69,11 @@ def test_medians_and_verdict_within_the_margin(table):
     assert rows[3].worst == 25.0
     text = table.verdict(rows)
     assert text.startswith("Best worst case: **2 threads, omp, OMP_WAIT_POLICY=PASSIVE** (2.70 s, loaded)")
-    assert "6 % above the best idle median (2 threads, omp, libgomp default wait, 1.60 s): within 15 %" in text
+    assert text.endswith("6 % above the best idle median (2 threads, omp, libgomp default wait, 1.60 s): within 15 %.")
+    assert table.verdict(rows, table.Configuration(2, "omp", "passive")).endswith("These are partflow's defaults.")
+    other = table.verdict(rows, table.Configuration(1, "omp", "passive"))
+    assert other.endswith("partflow's defaults (1 thread, omp, OMP_WAIT_POLICY=PASSIVE): worst case 3.00 s, 11 % "
+                          "above the best worst case; idle median 56 % above the best.")
     args = argparse.Namespace(rounds=3, t_end=5.0, mesh=32, burners=2)
     report = table.render(rows, samples, ["machine: test"], args, table.Configuration(2, "omp", "passive"))
     assert "| 2 threads, omp, OMP_WAIT_POLICY=PASSIVE (partflow's defaults) | 1.70 | 2.70 | 1.59 | 1.06 | 1.69 |" \
