@@ -1,5 +1,5 @@
 """nox sessions: tests (on every installed Python of 3.11-3.13), verify (quick by default, ``-- --full`` for
-the seed's ranges), mutants, benchmarks, lint, docs."""
+the seed's ranges), mutants, benchmarks, threading, lint, docs."""
 
 import os
 import shutil
@@ -85,6 +85,15 @@ def benchmarks(session: nox.Session) -> None:
                     "--benchmark-json=reports/benchmarks_passive.json", columns, env=_environment())
         extra.append("reports/benchmarks_passive.json")
     session.run("python", "benchmarks/report.py", "reports/benchmarks.json", "reports/benchmarks.md", *extra)
+
+
+@nox.session(python=PYTHON)
+def threading(session: nox.Session) -> None:
+    """``partflow run cavity`` under each thread configuration, idle and beside spinning processes
+    (benchmarks/threading_table.py); writes reports/threading.md and its section of reports/benchmarks.md.
+    Run it on an otherwise quiet machine (``-- --rounds 1 --t-end 1`` for a quick look)."""
+    session.install("-e", ".")
+    session.run("python", "benchmarks/threading_table.py", *session.posargs, env={"MPLBACKEND": "Agg"})
 
 
 @nox.session(python=PYTHON)
