@@ -16,9 +16,10 @@ every configuration alike rather than one block. The figure is the run's own wal
 prints it, which leaves out numba's kernel compilation and cache loads (``kernel compilation ... s
 apart``) and the process start; one untimed run per layer fills numba's cache first.
 
-The script decides nothing: it writes the table, the machine facts and which configuration has the
-best worst case (the larger of its idle and loaded medians), and whether that configuration's idle
-median lies within 15 % of the best idle median, to ``--out``, and the same section into
+The script decides nothing: it writes the table, the machine facts and which configuration the issue's
+rule picks (of those whose idle median lies within 15 % of the best idle median, the one with the best
+worst case, the larger of its idle and loaded medians), the best worst case of all where that is
+another, and how partflow's defaults compare, to ``--out``, and the same section into
 ``--benchmarks`` where that file exists (``benchmarks/report.py`` includes ``--out`` in the report it
 writes too).
 """
@@ -142,23 +143,30 @@ def summarise(samples: dict[Configuration, dict[str, list[float]]]) -> list[Row]
 
 
 def verdict(rows: Sequence[Row], default: Configuration | None = None) -> str:
-    """Which configuration has the best worst case, and whether its idle median is within
-    :data:`IDLE_MARGIN` of the best idle median; with ``default``, how partflow's defaults compare."""
-    best = min(rows, key=lambda row: row.worst)
+    """The issue's choice: of the configurations whose idle median is within :data:`IDLE_MARGIN` of the
+    best idle median, the one with the best worst case; the best worst case of all where that is
+    another; with ``default``, how partflow's defaults compare."""
     fastest = min(rows, key=lambda row: row.idle)
-    excess = best.idle / fastest.idle - 1
-    within = "within" if excess <= IDLE_MARGIN else "not within"
-    which = "loaded" if best.loaded >= best.idle else "idle"
-    text = (f"Best worst case: **{best.config.label}** ({best.worst:.2f} s, {which}); "
-            f"its idle median {best.idle:.2f} s is {100 * excess:.0f} % above the best idle median "
-            f"({fastest.config.label}, {fastest.idle:.2f} s): {within} {100 * IDLE_MARGIN:.0f} %.")
+    eligible = [row for row in rows if row.idle <= (1 + IDLE_MARGIN) * fastest.idle]
+    chosen, best = min(eligible, key=lambda row: row.worst), min(rows, key=lambda row: row.worst)
+    margin = f"{100 * IDLE_MARGIN:.0f} %"
+
+    def above(value: float, reference: float) -> str:
+        return f"{100 * (value / reference - 1):.0f} %"
+
+    text = (f"Best idle median: {fastest.config.label}, {fastest.idle:.2f} s. Best worst case of the configurations "
+            f"within {margin} of it: **{chosen.config.label}** ({chosen.worst:.2f} s; idle {chosen.idle:.2f} s, "
+            f"{above(chosen.idle, fastest.idle)} above the best).")
+    if best is not chosen:
+        text += (f" Best worst case of all: {best.config.label} ({best.worst:.2f} s), whose idle median "
+                 f"{best.idle:.2f} s is {above(best.idle, fastest.idle)} above the best: not within {margin}.")
     mine = next((row for row in rows if row.config == default), None)
-    if mine is not None and mine is not best:
-        text += (f" partflow's defaults ({mine.config.label}): worst case {mine.worst:.2f} s, "
-                 f"{100 * (mine.worst / best.worst - 1):.0f} % above the best worst case; idle median "
-                 f"{100 * (mine.idle / fastest.idle - 1):.0f} % above the best.")
-    elif mine is not None:
+    if mine is chosen:
         text += " These are partflow's defaults."
+    elif mine is not None:
+        text += (f" partflow's defaults ({mine.config.label}): worst case {mine.worst:.2f} s, "
+                 f"{above(mine.worst, chosen.worst)} above that choice; idle median {above(mine.idle, fastest.idle)} "
+                 "above the best.")
     return text
 
 

@@ -68,12 +68,13 @@ def test_medians_and_verdict_within_the_margin(table):
     assert [(row.idle, row.loaded) for row in rows][:1] == [(2.6, 3.1)]
     assert rows[3].worst == 25.0
     text = table.verdict(rows)
-    assert text.startswith("Best worst case: **2 threads, omp, OMP_WAIT_POLICY=PASSIVE** (2.70 s, loaded)")
-    assert text.endswith("6 % above the best idle median (2 threads, omp, libgomp default wait, 1.60 s): within 15 %.")
+    assert text == ("Best idle median: 2 threads, omp, libgomp default wait, 1.60 s. Best worst case of the "
+                    "configurations within 15 % of it: **2 threads, omp, OMP_WAIT_POLICY=PASSIVE** (2.70 s; idle "
+                    "1.70 s, 6 % above the best).")
     assert table.verdict(rows, table.Configuration(2, "omp", "passive")).endswith("These are partflow's defaults.")
     other = table.verdict(rows, table.Configuration(1, "omp", "passive"))
     assert other.endswith("partflow's defaults (1 thread, omp, OMP_WAIT_POLICY=PASSIVE): worst case 3.00 s, 11 % "
-                          "above the best worst case; idle median 56 % above the best.")
+                          "above that choice; idle median 56 % above the best.")
     args = argparse.Namespace(rounds=3, t_end=5.0, mesh=32, burners=2)
     report = table.render(rows, samples, ["machine: test"], args, table.Configuration(2, "omp", "passive"))
     assert "| 2 threads, omp, OMP_WAIT_POLICY=PASSIVE (partflow's defaults) | 1.70 | 2.70 | 1.59 | 1.06 | 1.69 |" \
@@ -82,12 +83,13 @@ def test_medians_and_verdict_within_the_margin(table):
     assert report.startswith("# Threading on a shared machine\n") and "- machine: test" in report
 
 
-def test_verdict_says_when_the_best_worst_case_is_too_slow_idle(table):
+def test_verdict_names_a_better_worst_case_that_is_too_slow_idle(table):
     figures = [((3.0,), (3.2,)), ((3.0,), (3.1,)), ((3.0,), (3.3,)), ((1.5,), (20.0,)), ((1.6,), (8.0,)),
-               ((1.6,), (9.0,))]
+               ((1.7,), (9.0,))]
     text = table.verdict(table.summarise(_samples(table, figures)))
-    assert "**1 thread, omp, OMP_WAIT_POLICY=PASSIVE** (3.10 s, loaded)" in text
-    assert "100 % above the best idle median" in text and text.endswith("not within 15 %.")
+    assert "within 15 % of it: **2 threads, omp, OMP_WAIT_POLICY=PASSIVE** (8.00 s; idle 1.60 s, 7 % above" in text
+    assert text.endswith("Best worst case of all: 1 thread, omp, OMP_WAIT_POLICY=PASSIVE (3.10 s), whose idle median "
+                         "3.00 s is 100 % above the best: not within 15 %.")
 
 
 def test_the_section_replaces_its_old_copy_or_is_appended(table):
