@@ -1,7 +1,7 @@
 """Threading on a shared machine: ``partflow run cavity`` under each thread configuration, idle and
 beside competing CPU-bound processes (issue 17, item 2).
 
-Usage (from the repository root, on a quiet machine; about 10 minutes on 2 cores with the defaults)::
+Usage (from the repository root, on an otherwise quiet machine; the report says how long it took)::
 
     python benchmarks/threading_table.py [--rounds 3] [--t-end 5] [--mesh 32] [--burners 2]
         [--out reports/threading.md] [--benchmarks reports/benchmarks.md]
