@@ -119,6 +119,9 @@ def _at_rest_if_vacuum(state):
 @example(((1.0, 0.0, 1.0), (1.0, 0.0, 1e5), 1.4))
 @example(((1.0, -2.0, 0.4), (1.0, -2.0 + 10.0 * math.sqrt(0.56) * (1.0 - 1e-12), 0.4), 1.4))  # near vacuum
 @example(((5.99924, 19.5975, 460.894), (5.99242, -6.19633, 46.0950), 1.4))
+# a fast light gas drives a slow shock into a heavy cold one: u_* must come from the heavy side (5.9e-11 else)
+@example(((0.0010869901645251298, -4413.454168032478, 749.3343881152842),
+          (728.2491598621785, -0.012055537531156495, 0.012399430012149281), 1.2760122940411525))
 def test_euler_shocks_satisfy_rankine_hugoniot_and_lax(problem):
     left, right, gamma = problem
     solution = euler_riemann(*left, *right, gamma=gamma)

@@ -13,7 +13,8 @@ The star pressure ``p_*`` (between the 1-wave and the 3-wave, on both sides of t
     f_K(p) = 2 a_K / (gamma - 1) ((p / p_K)^z - 1)         for p <= p_K (rarefaction),
 
 with ``A_K = 2 / ((gamma + 1) rho_K)``, ``B_K = (gamma - 1) / (gamma + 1) p_K`` and
-``z = (gamma - 1) / (2 gamma)``; the contact moves at ``u_* = (u_L + u_R) / 2 + (f_R(p_*) - f_L(p_*)) / 2``.
+``z = (gamma - 1) / (2 gamma)``; the contact moves at ``u_* = u_L - f_L(p_*) = u_R + f_R(p_*)``
+(:func:`partflow.exact.riemann_common.star_velocity`).
 The two-rarefaction pressure
 
     p_TR = ((a_L + a_R - (gamma - 1) (u_R - u_L) / 2) / (a_L p_L^-z + a_R p_R^-z))^(1/z)
@@ -56,7 +57,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from partflow.errors import InvalidArgumentError
-from partflow.exact.riemann_common import RiemannWaves, constant_fields, increasing_root, select_regions
+from partflow.exact.riemann_common import (
+    RiemannWaves,
+    constant_fields,
+    increasing_root,
+    select_regions,
+    star_velocity,
+)
 from partflow.validation import check_real
 
 
@@ -212,7 +219,7 @@ def euler_riemann(rho_left: float, u_left: float, p_left: float, rho_right: floa
         p_tr = pl * (a_star_l / al) ** (1.0 / z)
         p_pv = 0.5 * (pl + pr) - 0.125 * du * (rl + rr) * (al + ar)
         p_star = increasing_root(star_equation, p_pv, min(pl, pr), p_tr)
-        u_star = 0.5 * (ul + ur) + 0.5 * (_branch(p_star, rr, pr, g)[0] - _branch(p_star, rl, pl, g)[0])
+        u_star = star_velocity(ul, _branch(p_star, rl, pl, g)[0], ur, _branch(p_star, rr, pr, g)[0])
         rho_l, kind_l, (outer_l, inner_l) = _star_side(p_star, u_star, rl, ul, pl, g, +1.0)
         rho_r, kind_r, (outer_r, inner_r) = _star_side(p_star, u_star, rr, ur, pr, g, -1.0)
     return EulerRiemannSolution(**data, left_wave=kind_l, right_wave=kind_r, left_speeds=(outer_l, inner_l),

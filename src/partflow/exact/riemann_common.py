@@ -59,6 +59,15 @@ def increasing_root(function: Callable[[float], tuple[float, float]], start: flo
     raise RuntimeError(f"the star-state iteration did not converge in {_MAX_ITERATIONS} steps (q = {q!r})")
 
 
+def star_velocity(u_left: float, f_left: float, u_right: float, f_right: float) -> float:
+    """``u_*`` from the root ``q_*``: ``u_L - f_L(q_*)`` and ``u_R + f_R(q_*)`` agree there, and the one of the
+    side with the smaller terms (``|u_K| + |f_K|``) is taken, so that its wave's jump conditions hold to the
+    round-off of its own size even where the other side is far faster or stronger."""
+    if abs(u_left) + abs(f_left) <= abs(u_right) + abs(f_right):
+        return u_left - f_left
+    return u_right + f_right
+
+
 def select_regions(xi: np.ndarray, regions: list[tuple[float, State]], last: State) -> State:
     """The fields of a self-similar solution at ``xi``: ``regions`` lists ``(upper edge, fields)`` from left
     to right, each region reaching from the edge before it (inclusive) to its own (exclusive); ``last`` lies

@@ -11,7 +11,8 @@ The star depth ``h_*`` (between the 1-wave and the 2-wave) is the root of
     f_K(h) = (h - h_K) sqrt(g (h + h_K) / (2 h h_K))      for h > h_K  (shock, a bore),
     f_K(h) = 2 (sqrt(g h) - c_K)                          for h <= h_K (rarefaction),
 
-and ``u_* = (u_L + u_R) / 2 + (f_R(h_*) - f_L(h_*)) / 2``. The two-rarefaction depth
+and ``u_* = u_L - f_L(h_*) = u_R + f_R(h_*)`` (:func:`partflow.exact.riemann_common.star_velocity`). The
+two-rarefaction depth
 
     h_TR = ((c_L + c_R) / 2 - (u_R - u_L) / 4)^2 / g
 
@@ -50,7 +51,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from partflow.errors import InvalidArgumentError
-from partflow.exact.riemann_common import RiemannWaves, State, constant_fields, increasing_root, select_regions
+from partflow.exact.riemann_common import (
+    RiemannWaves,
+    State,
+    constant_fields,
+    increasing_root,
+    select_regions,
+    star_velocity,
+)
 from partflow.validation import check_choice, check_real
 
 
@@ -159,7 +167,7 @@ def shallow_water_riemann(h_left: float, u_left: float, h_right: float, u_right:
         ql, qr = (math.sqrt(0.5 * g * (h_tr + h_k) / (h_tr * h_k)) for h_k in (hl, hr))
         h_ts = (ql * hl + qr * hr - du) / (ql + qr)
         h_star = increasing_root(star_equation, h_ts, min(hl, hr), h_tr)
-        u_star = 0.5 * (ul + ur) + 0.5 * (_branch(h_star, hr, g)[0] - _branch(h_star, hl, g)[0])
+        u_star = star_velocity(ul, _branch(h_star, hl, g)[0], ur, _branch(h_star, hr, g)[0])
     kind_l, (outer_l, inner_l) = _wave(h_star, u_star, hl, ul, g, +1.0)
     kind_r, (outer_r, inner_r) = _wave(h_star, u_star, hr, ur, g, -1.0)
     return ShallowWaterRiemannSolution(**data, left_wave=kind_l, right_wave=kind_r, left_speeds=(outer_l, inner_l),
