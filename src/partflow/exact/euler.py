@@ -59,6 +59,7 @@ import numpy as np
 from partflow.errors import InvalidArgumentError
 from partflow.exact.riemann_common import (
     RiemannWaves,
+    State,
     constant_fields,
     increasing_root,
     select_regions,
@@ -112,7 +113,8 @@ class EulerRiemannSolution(RiemannWaves):
         last = vacuum if self.vacuum == "right" else constant_fields(xi, self.rho_right, self.u_right, self.p_right)
         return select_regions(xi, regions, last)
 
-def _fan(xi: np.ndarray, rho: float, u: float, p: float, gamma: float, side: float) -> tuple[np.ndarray, ...]:
+
+def _fan(xi: np.ndarray, rho: float, u: float, p: float, gamma: float, side: float) -> State:
     """The rarefaction fan that starts from ``(rho, u, p)``: ``side = +1`` the left fan, ``-1`` the right."""
     if rho == 0.0:
         zero = np.zeros_like(xi)
