@@ -35,6 +35,7 @@ REPORT_TITLES = {
     "cavity": "Lid-driven cavity",
     "step": "Backward-facing step",
     "cpm": "Characteristic particle method",
+    "axisymmetric": "Pure convection and axisymmetric flows",
 }
 PACKAGES = ("partflow", "numpy", "scipy", "numba", "pandas", "matplotlib")
 

@@ -92,7 +92,7 @@ def _order_check(label: str, order: float, expected: int, why: str) -> Check:
                  f"{why}; {ORDER_ALLOWANCE:.0%} allowance for a three-level fit, excluding the neighbouring orders")
 
 
-def _slope_plot(path, series: dict[str, tuple[np.ndarray, np.ndarray, int]], *, xlabel: str, ylabel: str,
+def _slope_plot(path, series: dict[str, tuple[np.ndarray, np.ndarray, float]], *, xlabel: str, ylabel: str,
                 title: str):
     """Errors against a size, log-log, each with a dashed reference slope of its expected order."""
     fig, ax = plt.subplots(figsize=(6.2, 4.4))
@@ -100,7 +100,7 @@ def _slope_plot(path, series: dict[str, tuple[np.ndarray, np.ndarray, int]], *, 
     for k, (label, (x, e, p)) in enumerate(series.items()):
         colour = colours[k % len(colours)]
         ax.loglog(x, e, "o-", color=colour, label=label)
-        ax.loglog(x, e[-1] * (x / x[-1]) ** p, "--", color=colour, lw=0.8, alpha=0.7, label=f"slope {p}")
+        ax.loglog(x, e[-1] * (x / x[-1]) ** p, "--", color=colour, lw=0.8, alpha=0.7, label=f"slope {p:.3g}")
     ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
@@ -235,7 +235,7 @@ def convection(ctx: StudyContext) -> StudyResult:
         "particles, SH outlet L1": (1.0 / sh.N.to_numpy(), sh["particle outlet L1"].to_numpy(), 3),
         "MUSCL, bump L1": (1.0 / bump.N.to_numpy(), bump["FV L1"].to_numpy(), 2),
         "particles, bump L1": (1.0 / bump.N.to_numpy(), bump["particle L1"].to_numpy(), 2),
-        "MUSCL, disk L1": (1.0 / rot.N.to_numpy(), rot["FV L1"].to_numpy(), 1),
+        "MUSCL, disk L1": (1.0 / rot.N.to_numpy(), rot["FV L1"].to_numpy(), 2 / 3),
     }, xlabel="mesh size h", ylabel="L1 error", title="Same mesh and dt: MUSCL against particles (Heun)")
     fig_disk = _disk_figure(figs / "convection_slotted_disk.png", rot_runs[-1], int(finest_rot.N))
     fig_outlet = _outlet_figure(figs / "convection_outlet.png", sh_runs[0].outlet, int(sh.N.iloc[0]))
