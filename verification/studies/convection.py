@@ -25,12 +25,18 @@ from __future__ import annotations
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from scipy.special import ellipk  # noqa: E402
 
 from partflow.convergence import observed_order  # noqa: E402
-from partflow.exact.convection import BUMP_CENTRE, BUMP_RADIUS, slotted_disk, smith_hutton_outlet, smooth_bump  # noqa: E402,E501
+from partflow.exact.convection import (  # noqa: E402
+    BUMP_CENTRE,
+    BUMP_RADIUS,
+    SMITH_HUTTON_ALPHA,
+    slotted_disk,
+    smooth_bump,
+)
 from partflow.transport import INTEGRATORS  # noqa: E402
 from partflow.verification.framework import (  # noqa: E402
     Check,
@@ -40,7 +46,7 @@ from partflow.verification.framework import (  # noqa: E402
     markdown_table,
     register,
 )
-from partflow.verification.studies.common import save_figure  # noqa: E402
+from partflow.verification.studies.convection_plots import disk_figure, outlet_figure, slope_plot  # noqa: E402
 from partflow.verification.studies.convection_runs import (  # noqa: E402
     COURANT,
     DISK_SAMPLES_ACROSS,
@@ -70,6 +76,8 @@ BOOKKEEPING_WHY = ("bookkeeping, not accuracy: a particle's value is never chang
 #: Particles per cell side of the same-mesh rotation runs and per inlet face of the Smith-Hutton runs.
 PER_SIDE = 2
 COMPARISON_INTEGRATOR = "heun"
+#: The inlet values that count as varying: more than this from the limits 0 and 2 (sets the FV run time's reason).
+VARIES = 1e-3
 
 
 def _steps(full: bool) -> tuple[dict[str, tuple[float, ...]], dict[str, tuple[float, ...]]]:
@@ -92,49 +100,6 @@ def _order_check(label: str, order: float, expected: int, why: str) -> Check:
                  f"{why}; {ORDER_ALLOWANCE:.0%} allowance for a three-level fit, excluding the neighbouring orders")
 
 
-def _slope_plot(path, series: dict[str, tuple[np.ndarray, np.ndarray, float]], *, xlabel: str, ylabel: str,
-                title: str):
-    """Errors against a size, log-log, each with a dashed reference slope of its expected order."""
-    fig, ax = plt.subplots(figsize=(6.2, 4.4))
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for k, (label, (x, e, p)) in enumerate(series.items()):
-        colour = colours[k % len(colours)]
-        ax.loglog(x, e, "o-", color=colour, label=label)
-        ax.loglog(x, e[-1] * (x / x[-1]) ** p, "--", color=colour, lw=0.8, alpha=0.7, label=f"slope {p:.3g}")
-    ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
-    return save_figure(fig, path)
-
-
-def _disk_figure(path, rotation, cells: int):
-    """The slotted disk after one turn: MUSCL's cell averages beside the particles' values."""
-    fig, axes = plt.subplots(1, 3, figsize=(11.0, 3.8))
-    s = (np.arange(cells) + 0.5) / cells
-    x, y = np.meshgrid(s, s)
-    axes[0].pcolormesh(s, s, slotted_disk(x, y), vmin=0, vmax=1, shading="auto")
-    axes[0].set_title("exact (initial and after one turn)")
-    axes[1].pcolormesh(s, s, rotation.fv, vmin=0, vmax=1, shading="auto")
-    axes[1].set_title(f"MUSCL (van Leer), {cells}^2, one turn")
-    cloud = rotation.particles
-    axes[2].scatter(cloud.x, cloud.y, c=cloud.phi, s=0.3, vmin=0, vmax=1)
-    axes[2].set_title(f"particles ({COMPARISON_INTEGRATOR}), one turn")
-    for ax in axes:
-        ax.set(xlabel="x", ylabel="y", xlim=(0.25, 0.75), ylim=(0.5, 1.0), aspect="equal")
-    return save_figure(fig, path)
-
-
-def _outlet_figure(path, outlet: dict[str, np.ndarray], cells: int):
-    fig, ax = plt.subplots(figsize=(6.2, 4.0))
-    fine = np.linspace(0.0, 1.0, 400)
-    ax.plot(fine, smith_hutton_outlet(fine), "k-", lw=1.0, label="exact 1 + tanh(10 (1 - 2x))")
-    ax.plot(outlet["x"], outlet["FV"], "s", mfc="none", ms=4, label=f"MUSCL outlet faces, {2 * cells}x{cells}")
-    ax.plot(outlet["x exit"], outlet["particles"], ".", ms=3, label="particles at their exit points")
-    ax.set(xlabel="x (outlet, y = 0)", ylabel="phi", title="Smith-Hutton outlet profile, no diffusion")
-    ax.legend(fontsize=7)
-    return save_figure(fig, path)
-
-
 @register(STUDY, report="axisymmetric")
 def convection(ctx: StudyContext) -> StudyResult:
     """Particle paths at the integrators' orders, exact carried values, and MUSCL's convection-term error."""
@@ -145,6 +110,7 @@ def convection(ctx: StudyContext) -> StudyResult:
     orbit_x, orbit_y = orbit_x[on_disk], orbit_y[on_disk]
     turns = path_sweep(lambda name, n: rotation_turn(name, int(n), orbit_x, orbit_y), rotation_steps,
                        ("position error", "exits"))
+    turns.insert(1, "steps per turn", turns["dt"].astype(int))
     turns["dt"] = 1.0 / turns["dt"]
     inlet_count = 128 if ctx.full else 64
     inlet = smith_hutton_inlet_points(inlet_count)
@@ -218,27 +184,29 @@ def convection(ctx: StudyContext) -> StudyResult:
                         steady, -np.inf, np.inf, "shows the FV run has reached its steady state (it starts from "
                         "the exact field); printed, not judged", kind="observation"))
 
+    # the outermost inlet point whose value 1 + tanh(10 (2 x0 + 1)) is more than VARIES from 0
+    far = 0.5 * (1.0 + np.arctanh(1.0 - VARIES) / SMITH_HUTTON_ALPHA)
     figs = ctx.figure_dir
-    fig_paths = _slope_plot(figs / "convection_path_orders.png", {
+    fig_paths = slope_plot(figs / "convection_path_orders.png", {
         **{f"one turn, {n}": (turns[turns.integrator == n].dt.to_numpy(), turns[turns.integrator == n]
                               ["position error"].to_numpy(), m.order) for n, m in INTEGRATORS.items()},
         **{f"SH exit time, {n}": (smith[smith.integrator == n].dt.to_numpy(), smith[smith.integrator == n]
                                   ["time error"].to_numpy(), m.order) for n, m in INTEGRATORS.items()},
     }, xlabel="time step dt", ylabel="max path error", title="Particle path errors (rotation: position; "
        "Smith-Hutton: exit time)")
-    fig_exit = _slope_plot(figs / "convection_exit_point.png", {
+    fig_exit = slope_plot(figs / "convection_exit_point.png", {
         n: (smith[smith.integrator == n].dt.to_numpy(), smith[smith.integrator == n]["exit error"].to_numpy(),
             m.order if m.order % 2 else m.order + 1) for n, m in INTEGRATORS.items()},
         xlabel="time step dt", ylabel="max |x_exit + x_0|", title="Smith-Hutton exit-point error")
-    fig_mesh = _slope_plot(figs / "convection_same_mesh.png", {
+    fig_mesh = slope_plot(figs / "convection_same_mesh.png", {
         "MUSCL, SH outlet L1": (1.0 / sh.N.to_numpy(), sh["FV outlet L1"].to_numpy(), 2),
         "particles, SH outlet L1": (1.0 / sh.N.to_numpy(), sh["particle outlet L1"].to_numpy(), 3),
         "MUSCL, bump L1": (1.0 / bump.N.to_numpy(), bump["FV L1"].to_numpy(), 2),
         "particles, bump L1": (1.0 / bump.N.to_numpy(), bump["particle L1"].to_numpy(), 2),
         "MUSCL, disk L1": (1.0 / rot.N.to_numpy(), rot["FV L1"].to_numpy(), 2 / 3),
     }, xlabel="mesh size h", ylabel="L1 error", title="Same mesh and dt: MUSCL against particles (Heun)")
-    fig_disk = _disk_figure(figs / "convection_slotted_disk.png", rot_runs[-1], int(finest_rot.N))
-    fig_outlet = _outlet_figure(figs / "convection_outlet.png", sh_runs[0].outlet, int(sh.N.iloc[0]))
+    fig_disk = disk_figure(figs / "convection_slotted_disk.png", rot_runs[-1], int(finest_rot.N), COMPARISON_INTEGRATOR)
+    fig_outlet = outlet_figure(figs / "convection_outlet.png", sh_runs[0].outlet, int(sh.N.iloc[0]))
 
     md = [
         "**Set-up.** Fields: solid-body rotation u = -2 pi (y - 0.5), v = 2 pi (x - 0.5) on the unit square "
@@ -263,13 +231,14 @@ def convection(ctx: StudyContext) -> StudyResult:
         f"({DISK_SAMPLES_ACROSS} midpoint samples across the square) and is compared with them after one turn "
         f"(L1 = sum h^2 |error|); the particles start at {PER_SIDE}x{PER_SIDE} sub-cell centres per cell inside "
         "r < 0.5 (every rotating path stays there and the field outside is 0 at all times), with L1 = sum of "
-        "(cell area / 4) |phi_p - phi_exact(x_p)|. Smith-Hutton: MUSCL starts from the exact steady field "
-        "(cell averages, 8x8 samples) and runs to t = "
-        f"{SMITH_HUTTON_T} (past the transit time K(0.7^2) = 1.85 of every path on which the inlet value varies by "
-        "more than 1e-3); outlet L1 = sum over outlet faces of h |phi_face - phi_exact(x_face)|. The particles: "
-        f"{PER_SIDE} per inlet face, L1 = sum (1 / (2N)) |phi_p - phi_exact(x_exit)|.", "",
+        f"(cell area / {PER_SIDE ** 2}) |phi_p - phi_exact(x_p)|. Smith-Hutton: MUSCL starts from the exact "
+        "steady field (cell averages, 8x8 samples) and runs to t = "
+        f"{SMITH_HUTTON_T} (past the transit time K({far:.3f}^2) = {ellipk(far**2):.3f} of every path whose inlet "
+        f"value differs from 0 and 2 by more than {VARIES}); outlet L1 = sum over outlet faces of "
+        f"h |phi_face - phi_exact(x_face)|. The particles: {PER_SIDE} per inlet face, L1 = sum (1 / ({PER_SIDE} N)) "
+        "|phi_p - phi_exact(x_exit)|.", "",
         "### Particle paths: one turn of the rotation", "",
-        markdown_table(turns.drop(columns=["bookkeeping"]).rename(columns={"dt": "dt (1/steps)"})), "",
+        markdown_table(turns.drop(columns=["bookkeeping"])), "",
         "### Particle paths: Smith-Hutton from the inlet to the outlet", "",
         markdown_table(smith.drop(columns=["bookkeeping"])), "",
         f"![path orders]({ctx.figure_link(fig_paths)})", "",

@@ -29,7 +29,8 @@ COURANT = 0.4
 SMITH_HUTTON_T = 2.5
 #: Sub-samples per cell side of the exact slotted-disk cell averages: 2048 samples across the square.
 DISK_SAMPLES_ACROSS = 2048
-#: Slack on "stays inside the box": a path may end this far outside a wall (rounding) without being an exit.
+#: A Smith-Hutton exit counts as at the outlet when it lies this close to the line y = 0 (the bisection stops a
+#: leaving particle at most dt 2^-60 |v| beyond the boundary).
 _WALL_ROUNDING = 1e-12
 
 
