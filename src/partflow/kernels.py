@@ -8,7 +8,8 @@ cache, the first compile prints ``compiling kernels (first run only, about N s)`
 time measured at the last such compile (recorded beside the cache), else :data:`ESTIMATE_SECONDS`.
 
 Kernel groups (:data:`GROUPS`) name the ``impl`` packages a kind of run calls: ``mppm`` (the
-operators and the MPPM step) and ``cpm``; ``fv`` holds the finite-volume references' kernels.
+operators and the MPPM step) and ``cpm``; ``fv`` holds the finite-volume references' kernels and
+``transport`` the prescribed-velocity particle paths.
 """
 
 from __future__ import annotations
@@ -31,11 +32,12 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "mppm": ("partflow.operators.impl", "partflow.mppm.impl"),
     "cpm": ("partflow.cpm.impl",),
     "fv": ("partflow.fv.impl",),
+    "transport": ("partflow.transport.impl",),
 }
 #: JIT seconds of a group's first compile where none was measured on this machine yet, measured on
 #: the 2-core development machine with another job running: a cold ``partflow run cavity --mesh 8``
-#: 61.9 s; a cold ``partflow warmup`` mppm 71.8 s, cpm 8.2 s, fv 0.8 s.
-ESTIMATE_SECONDS = {"mppm": 60.0, "cpm": 10.0, "fv": 1.0}
+#: 61.9 s; a cold ``partflow warmup`` mppm 71.8 s, cpm 8.2 s, fv 0.8 s, transport 2.5 s.
+ESTIMATE_SECONDS = {"mppm": 60.0, "cpm": 10.0, "fv": 1.0, "transport": 2.5}
 RECORD_NAME = "partflow-compile-seconds.json"
 
 

@@ -4,7 +4,8 @@ Numba compiles a kernel for the argument types of its first call, so the warm-up
 the way the runs do: tiny runs of every case family with every option that selects other kernels
 (MPPM cavity and step with PS and SD, explicit and implicit diffusion, both face interpolations;
 the operators and neighbour lists in 1-D and 2-D, periodic and bounded; every CPM case with every
-method and the CPM mass integral; the FV references' pressure solve). Each group's JIT seconds
+method and the CPM mass integral; the FV references' pressure solve; the particle transport's paths with
+every integrator, one particle leaving). Each group's JIT seconds
 (:func:`partflow.timing.compile_seconds`) are reported and, where the group's cache was cold,
 recorded as its measured compile time (:mod:`partflow.kernels`); kernels no warm-up run called are
 named.
@@ -77,7 +78,18 @@ def _fv_runs() -> None:
     solve_cavity_fv(8, 100.0, t_end=0.05)
 
 
-RUNS: dict[str, Callable[[], None]] = {"mppm": _mppm_runs, "cpm": _cpm_runs, "fv": _fv_runs}
+def _transport_runs() -> None:
+    from partflow.transport import INTEGRATORS, Box, Cloud, ParticleTransport, smith_hutton, solid_body_rotation
+
+    for field in (solid_body_rotation(), smith_hutton()):
+        field(np.zeros(2), np.full(2, 0.5))
+        for method in INTEGRATORS:  # the third particle leaves, which calls the exit bisection
+            cloud = Cloud.at(np.array([0.5, 0.6, 0.95]), np.array([0.6, 0.5, 0.5]), lambda x, y: x)
+            ParticleTransport(field, Box(0.0, 1.0, 0.0, 1.0), method, 0.05).advance(cloud, 4)
+
+
+RUNS: dict[str, Callable[[], None]] = {"mppm": _mppm_runs, "cpm": _cpm_runs, "fv": _fv_runs,
+                                       "transport": _transport_runs}
 
 
 @dataclass

@@ -167,3 +167,10 @@ def test_bad_input_gives_one_line_errors(call, message):
     with pytest.raises(InvalidArgumentError) as error:
         call()
     assert message in str(error.value) and "\n" not in str(error.value)
+
+
+def test_the_warmup_calls_every_transport_kernel():
+    from partflow import warmup
+
+    result = warmup.warm_up("transport")
+    assert result.kernels >= 4 and result.uncalled == []
