@@ -18,7 +18,8 @@ def _add_run_commands(run_parsers: argparse._SubParsersAction) -> None:
     """Register the cases of the solver packages that provide a CLI. A package whose commands fail to
     load is named in one line on stderr and left out, so ``partflow verify`` still gives its verdict
     (the studies of that package then fail by name)."""
-    for module, function in (("partflow.cli_mppm", "add_mppm_commands"), ("partflow.cli_cpm", "add_cpm_commands")):
+    for module, function in (("partflow.cli_mppm", "add_mppm_commands"), ("partflow.cli_cpm", "add_cpm_commands"),
+                             ("partflow.cli_traffic", "add_traffic_commands")):
         try:
             imported = __import__(module, fromlist=[function])
         except ModuleNotFoundError as error:

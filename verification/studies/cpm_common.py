@@ -47,6 +47,12 @@ def fitted_orders(frame: pd.DataFrame, finest: int = 3) -> dict[str, float]:
 FV_ORDER_THEORY = {
     "smooth": {"upwind": (1.0, 1.0, "first-order upwind on smooth data"),
                "vanleer": (2.0, 2.0, "second-order MUSCL on smooth data")},
+    "kink": {"upwind": (1.0, 1.0, "a first-order scheme on a continuous solution with a kink travelling on a "
+                                  "characteristic: L1 order 2p/(p+1) = 1 for p = 1 (a jump in the first derivative is "
+                                  "smeared over a zone that grows like sqrt(t h))"),
+             "vanleer": (4.0 / 3.0, 4.0 / 3.0, "a second-order scheme on a continuous solution with a kink travelling "
+                                               "on a characteristic: L1 order 2p/(p+1) = 4/3 for p = 2 (the smeared "
+                                               "zone grows like h^(2/3))")},
     "jumps": {"upwind": (0.5, 1.0, "a monotone first-order scheme on a solution with jumps: L1 order 1/2 at "
                                    "linear jumps (Kuznetsov's rate; the smeared zone grows like sqrt(t h)) up to 1 "
                                    "at shocks, which it keeps a fixed number of cells wide"),
