@@ -1,8 +1,8 @@
 """Shared pieces of the CPM studies: sweeps, fitted orders, the issue's particle/CPU targets, shock
 position checks and one report section per case (table, orders, L1 plot, profiles, x-t plot).
 
-The studies are in ``partflow.verification.studies.cpm`` (scalar laws), ``cpm_shocktubes``, ``cpm_water_hammer``
-and ``cpm_interactions``; this module registers none.
+The studies are in ``partflow.verification.studies.cpm`` (scalar laws), ``cpm_shocktubes``, ``cpm_water_hammer``,
+``cpm_interactions`` and ``cpm_traffic``; this module registers none.
 """
 
 from __future__ import annotations
