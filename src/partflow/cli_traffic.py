@@ -1,13 +1,15 @@
 """``partflow run traffic``: the LWR traffic cases (seed slide "Traffic flow (LWR model)") from the command line.
 
     partflow run traffic --case sine|light|red --size N --t-end T --method all --out DIR
+    partflow run traffic --case diverge|merge --size N --out DIR
 
 Runs CPM (the Burgers CPM on w = f'(rho)) with N initial particles and/or UD and Van Leer with --cells cells
 (20 N by default) to T (the case's default if left out), prints the L1 error against the exact density, the
 particle and cell counts, the vehicles and the CPU time, and writes ``DIR/traffic_<case>.npz`` (parameters,
 partflow version, per method x, density, exact density, and the CPM's shock positions),
 ``DIR/traffic_<case>_profile.png`` and ``DIR/traffic_<case>_xt.png``. Exit status: 0 done, 2 invalid argument,
-3 blow-up.
+3 blow-up. The junction cases (CPM only, t = 0.5) print each road's closed-form node flux, CPM's (from its
+vehicle count) and the density at the node, and write ``DIR/traffic_<case>.npz`` with them.
 """
 
 from __future__ import annotations
@@ -20,10 +22,11 @@ import numpy as np
 from partflow import __version__
 from partflow.cli_common import print_error
 from partflow.cpm.cases import METHODS
-from partflow.errors import PartflowError, SimulationBlowUpError
+from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
 from partflow.validation import check_integer, check_output_directory, check_real
 
-CASES = ("sine", "light", "red")
+CASES = ("sine", "light", "red", "diverge", "merge")
+JUNCTIONS = ("diverge", "merge")
 
 
 def add_traffic_commands(subparsers: argparse._SubParsersAction) -> None:
@@ -56,6 +59,8 @@ def _run(args: argparse.Namespace) -> int:
     cells = check_integer("--cells", 20 * size if args.cells is None else args.cells, minimum=4)
     t_end = None if args.t_end is None else check_real("--t-end", args.t_end, low=0.0, low_open=True)
     out = check_output_directory("--out", args.out)
+    if args.case in JUNCTIONS:
+        return _run_junction(args.case, size, t_end, out)
     from partflow.cpm.plotting import plot_profiles, plot_trajectory
     from partflow.cpm.traffic_cases import LAW, TRAFFIC_CASES, run_traffic_case
 
@@ -83,4 +88,20 @@ def _run(args: argparse.Namespace) -> int:
         trajectory = run_traffic_case(args.case, "cpm", size, t_end=t_end, record=40).trajectory
         plot_trajectory(trajectory, out / f"{stem}_xt.png", title=f"CPM particles, LWR {args.case} (N = {size})")
     np.savez(out / f"{stem}.npz", **arrays)
+    return 0
+
+
+def _run_junction(name: str, size: int, t_end: float | None, out: Path) -> int:
+    from partflow.cpm.traffic_junction_cases import T_END, run_junction
+
+    if t_end is not None and t_end != T_END:
+        raise InvalidArgumentError(f"--t-end = {t_end:g}: the junction cases run to t = {T_END:g} (before any wave "
+                                   "reaches a road's far end); leave --t-end out")
+    result = run_junction(name, size)
+    for k, (gamma, gamma_cpm, rho) in enumerate(zip(result["gamma"], result["gamma_cpm"], result["rho_node"],
+                                                    strict=True)):
+        print(f"traffic {name:7s} road {k + 1}  Gamma {gamma:.15g}  CPM {gamma_cpm:.15g}  rho at node {rho:.6g}")
+    print(f"traffic {name:7s} total vehicle balance {result['total'][0]:.3e}")
+    out.mkdir(parents=True, exist_ok=True)
+    np.savez(out / f"traffic_{name}.npz", case=name, size=size, t_end=T_END, version=__version__, **result)
     return 0

@@ -1,7 +1,8 @@
 """Verification study of CPM for the LWR traffic model (seed slide "Traffic flow (LWR model)", issue 19 item 3):
 the seed's sine density before and after it breaks, red to green (queue release and clearing time) and green to
-red (a shock running upstream), each against the exact solutions of :mod:`partflow.exact.traffic` (characteristics
-and Lax-Oleinik, no CPM or Burgers code) and beside the UD and Van Leer finite-volume schemes."""
+red (a shock running upstream), against the exact solutions of :mod:`partflow.exact.traffic` (characteristics and
+Lax-Oleinik, no CPM or Burgers code) and beside the UD and Van Leer finite-volume schemes; and two junctions (a
+diverge with a split ratio, a merge) against the node's closed-form fluxes."""
 
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from partflow.cpm.traffic_cases import (  # noqa: E402
     sine_particle_error,
     traffic_cpm,
 )
+from partflow.cpm.traffic_junction_cases import JUNCTION_CASES, T_END, run_junction  # noqa: E402
 from partflow.verification.framework import (  # noqa: E402
     Check,
     Kind,
@@ -149,9 +151,41 @@ def light_checks(sizes: list[int]) -> tuple[list[Check], str]:
     return checks, text
 
 
+def junction_checks(sizes: list[int]) -> tuple[list[Check], str]:
+    """Node fluxes of CPM (from its vehicle counts) against the closed-form Riemann solver, and the balances."""
+    checks, rows = [], []
+    for name, case in JUNCTION_CASES.items():
+        runs = [run_junction(name, n) for n in sizes]
+        gamma = runs[0]["gamma"]
+        incoming = len(case.incoming)
+        checks += [
+            Check(STUDY, f"junction {name}: max |Gamma CPM - Gamma| over roads and N", max(
+                float(np.max(np.abs(r["gamma_cpm"] - r["gamma"]))) for r in runs), 0.0, ROUND_OFF,
+                "issue target: fluxes to 1e-12 of the closed-form values; CPM's flux through the node is read from "
+                "its vehicle count on each road, exact because every road holds one Riemann problem of constant "
+                "states", Kind.TARGET),
+            Check(STUDY, f"junction {name}: |sum Gamma_in - sum Gamma_out| (closed form)",
+                  abs(float(gamma[:incoming].sum() - gamma[incoming:].sum())), 0.0, 1e-15,
+                  "the node's fluxes conserve vehicles by construction (split ratios summing to 1; a merge's outflow "
+                  "the sum of its inflows); round-off of a few ulps of the capacity 0.25"),
+            Check(STUDY, f"junction {name}: max |total vehicles change - t (outer inflow - outflow)| over N",
+                  max(abs(float(r["total"][0])) for r in runs), 0.0, ROUND_OFF,
+                  "issue target: total vehicles conserved to 1e-12 (the node terms cancel; the far ends keep their "
+                  "initial states up to t = 0.5)", Kind.TARGET),
+        ]
+        rows += [{"case": name, "road": k + 1, "in/out": "in" if k < incoming else "out", "Gamma": gamma[k],
+                  "rho at node": runs[-1]["rho_node"][k], "Gamma CPM - Gamma": runs[-1]["gamma_cpm"][k] - gamma[k]}
+                 for k in range(gamma.size)]
+    text = ("Junctions (Coclite, Garavello & Piccoli 2005; partflow.systems.traffic_junctions), roads of length 1, "
+            f"t = {T_END:g}, N = {', '.join(map(str, sizes))} particles per road: "
+            + "; ".join(c.description for c in JUNCTION_CASES.values()) + ".\n\n" + markdown_table(pd.DataFrame(rows)))
+    return checks, text
+
+
 @register("cpm_traffic", report="cpm")
 def traffic_study(ctx: StudyContext) -> StudyResult:
-    """Seed "Traffic flow (LWR model)": sine density (breaking, shock), red-to-green queue, green-to-red shock."""
+    """Seed "Traffic flow (LWR model)": sine density (breaking, shock), red-to-green queue, green-to-red shock,
+    a diverge and a merge."""
     fv_sizes = [100, 200, 400, 800] + ([1600, 3200] if ctx.full else [])
     cpm_sizes = [17, 33, 65, 129] + ([257, 513] if ctx.full else [])
     shock_sizes = [129, 257, 513, 1025] + ([2049, 4097] if ctx.full else [])
@@ -220,6 +254,9 @@ def traffic_study(ctx: StudyContext) -> StudyResult:
             checks.append(Check(STUDY, "red: max |N(t) - N(0) - t f(rho_0)| over N", max(balance), 0.0, ROUND_OFF,
                                 "vehicles enter at x_L with the flux f(rho_0) and none pass the red light (f(rho_max) "
                                 "= 0), so the count grows by t f(rho_0); " + ROUND_OFF_WHY))
+    c, text = junction_checks(cpm_sizes)
+    checks += c
+    md.append("### junctions\n\n" + text)
     md.append("Results table columns: size (final) counts all particles at the final time (shock particles included) "
               "for CPM and the cells for FV.")
     md.append(checks_table(checks))
