@@ -180,8 +180,8 @@ def sine_particle_error(size: int, times: list[float], **options: object) -> flo
     return worst
 
 
-def light_clearing(size: int, *, start: float = 3.5) -> dict[str, float]:
-    """The light's clearing time by CPM, two ways, sampling every ``dt_max`` from ``start``: (a) the queue's tail
+def light_clearing(size: int) -> dict[str, float]:
+    """The light's clearing time by CPM, two ways, sampling every ``dt_max`` from ``t = 0``: (a) the queue's tail
     (the shock particle, the last car) crossing ``x = 0``, interpolated linearly between the samples either side;
     (b) from vehicle counts: at the last sample with vehicles left behind the light, ``Q = int_{x_L}^0 rho``
     divided by the flux ``f(rho(0))`` through the light (the time the remaining queue needs to pass).
@@ -189,7 +189,6 @@ def light_clearing(size: int, *, start: float = 3.5) -> dict[str, float]:
     case = TRAFFIC_CASES["light"]
     solver = traffic_cpm(case, check_integer("size", size, minimum=4))
     vehicles_start = solver.vehicles()
-    solver.advance(check_real("start", start, low=0.0, high=LIGHT.clearing_time, high_open=True))
     step = solver.dt_max
     previous: tuple[float, float] | None = None
     by_tail = by_count = float("nan")
@@ -199,10 +198,9 @@ def light_clearing(size: int, *, start: float = 3.5) -> dict[str, float]:
         if np.isnan(by_tail) and tail >= 0.0 and previous is not None:
             t0, x0 = previous
             by_tail = t0 + (0.0 - x0) * (solver.time - t0) / (tail - x0)
-        if np.isnan(by_count) and tail < 0.0 and solver.time + step > LIGHT.clearing_time - step:
-            flux = float(LAW.flux(solver.evaluate(np.array([0.0])))[0])
-            if queue <= flux * step:
-                by_count = solver.time + queue / flux
+        flux = float(LAW.flux(solver.evaluate(np.array([0.0])))[0])
+        if np.isnan(by_count) and 0.0 < queue <= flux * step:
+            by_count = solver.time + queue / flux
         previous = (solver.time, tail)
         solver.advance(min(solver.time + step, case.t_end))
     solver.advance(case.t_end)

@@ -68,10 +68,6 @@ class GreenshieldsLaw:
         """``f'(rho) = u_max (1 - 2 rho/rho_max)``: the Burgers variable ``w``."""
         return self.u_max * (1.0 - 2.0 * np.asarray(rho, dtype=float) / self.rho_max)
 
-    def velocity(self, rho: np.ndarray) -> np.ndarray:
-        """Vehicle speed ``v = u_max (1 - rho/rho_max)`` (``f = rho v``)."""
-        return self.u_max * (1.0 - np.asarray(rho, dtype=float) / self.rho_max)
-
     def density_from_speed(self, w: np.ndarray) -> np.ndarray:
         """The inverse map ``rho = rho_max (u_max - w)/(2 u_max)``."""
         return self.rho_max * (self.u_max - np.asarray(w, dtype=float)) / (2.0 * self.u_max)
