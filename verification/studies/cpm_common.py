@@ -1,8 +1,8 @@
 """Shared pieces of the CPM studies: sweeps, fitted orders, the issue's particle/CPU targets, shock
 position checks and one report section per case (table, orders, L1 plot, profiles, x-t plot).
 
-The studies are in ``partflow.verification.studies.cpm`` (scalar laws), ``cpm_shocktubes``, ``cpm_water_hammer``
-and ``cpm_interactions``; this module registers none.
+The studies are in ``partflow.verification.studies.cpm`` (scalar laws), ``cpm_shocktubes``, ``cpm_water_hammer``,
+``cpm_interactions`` and ``cpm_traffic``; this module registers none.
 """
 
 from __future__ import annotations
@@ -47,6 +47,12 @@ def fitted_orders(frame: pd.DataFrame, finest: int = 3) -> dict[str, float]:
 FV_ORDER_THEORY = {
     "smooth": {"upwind": (1.0, 1.0, "first-order upwind on smooth data"),
                "vanleer": (2.0, 2.0, "second-order MUSCL on smooth data")},
+    "kink": {"upwind": (1.0, 1.0, "a first-order scheme on a continuous solution with a kink travelling on a "
+                                  "characteristic: L1 order 2p/(p+1) = 1 for p = 1 (a jump in the first derivative is "
+                                  "smeared over a zone that grows like sqrt(t h))"),
+             "vanleer": (4.0 / 3.0, 4.0 / 3.0, "a second-order scheme on a continuous solution with a kink travelling "
+                                               "on a characteristic: L1 order 2p/(p+1) = 4/3 for p = 2 (the smeared "
+                                               "zone grows like h^(2/3))")},
     "jumps": {"upwind": (0.5, 1.0, "a monotone first-order scheme on a solution with jumps: L1 order 1/2 at "
                                    "linear jumps (Kuznetsov's rate; the smeared zone grows like sqrt(t h)) up to 1 "
                                    "at shocks, which it keeps a fixed number of cells wide"),
