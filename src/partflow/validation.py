@@ -109,3 +109,47 @@ def check_output_directory(name: str, value: object) -> Path:
     if not os.access(existing, os.W_OK | os.X_OK):
         raise InvalidArgumentError(f"{name} {str(path)!r}: {str(existing.resolve())!r} is not writable")
     return path
+
+
+#: Fraction of the available memory (:func:`available_memory`) that one allocation estimated by
+#: :func:`check_memory` may take; the rest is left to the arrays around it and to other processes.
+MEMORY_FRACTION = 0.5
+
+
+def available_memory() -> int:
+    """Bytes of memory available to a new allocation: ``MemAvailable`` of ``/proc/meminfo`` (free plus
+    reclaimable page cache) where the system has it, else the free physical pages of ``os.sysconf``
+    (``SC_AVPHYS_PAGES * SC_PAGE_SIZE``), else the physical memory (``SC_PHYS_PAGES``)."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as info:
+            for line in info:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    for pages in ("SC_AVPHYS_PAGES", "SC_PHYS_PAGES"):
+        try:
+            return int(os.sysconf(pages)) * int(os.sysconf("SC_PAGE_SIZE"))
+        except (AttributeError, OSError, ValueError):
+            continue
+    return 2**63 - 1  # unknown: no limit
+
+
+def _bytes(count: float) -> str:
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if count >= size:
+            return f"{count / size:.3g} {unit}"
+    return f"{count:.0f} B"
+
+
+def check_memory(name: str, value: object, needed_bytes: float, what: str) -> None:
+    """Refuse, before anything is allocated, an argument ``name = value`` whose run is estimated to need
+    ``needed_bytes`` for ``what`` (e.g. "4.1e9 operator entries"), more than :data:`MEMORY_FRACTION` of
+    :func:`available_memory`; the one-line message names the argument, its value, the estimate and the
+    limit."""
+    limit = MEMORY_FRACTION * available_memory()
+    if not needed_bytes <= limit:  # also refuses a NaN estimate
+        raise InvalidArgumentError(
+            f"{name} = {_short(value) if not isinstance(value, float) else f'{value:g}'} needs about "
+            f"{_bytes(needed_bytes)} for {what}; the limit is {_bytes(limit)} ({MEMORY_FRACTION:g} of the "
+            "available memory)")

@@ -124,7 +124,8 @@ def test_bad_arguments():
     box = Box.unit(2, True)
     with pytest.raises(InvalidArgumentError, match="method = 'fd' is not one of"):
         build_operators(pts, 0.3, method="fd", box=box)
-    with pytest.raises(InvalidArgumentError, match=r"r_e = 0.1 is not larger than the mean particle spacing 0.125"):
+    with pytest.raises(DegenerateNeighbourhoodError, match=r"within r_e = 0.1\): r_e must exceed its distance to its "
+                       r"second-nearest neighbour .*allowed range there \(0.1\d+, inf\)"):
         build_operators(pts, 0.1, method="ps", box=box)
     with pytest.raises(InvalidArgumentError, match="box must be a partflow.operators.Box"):
         build_operators(pts, 0.3, method="ps", box=(0, 1))
