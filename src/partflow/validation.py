@@ -153,3 +153,14 @@ def check_memory(name: str, value: object, needed_bytes: float, what: str) -> No
             f"{name} = {_short(value) if not isinstance(value, float) else f'{value:g}'} needs about "
             f"{_bytes(needed_bytes)} for {what}; the limit is {_bytes(limit)} ({MEMORY_FRACTION:g} of the "
             "available memory)")
+
+
+def check_inside(name: str, values: np.ndarray, low: float, high: float, where: str) -> None:
+    """Refuse entries of ``values`` (a checked finite array) outside ``[low, high]`` (``where`` names the
+    interval, e.g. "the domain [x_left, x_right]"), naming the first one."""
+    outside = np.flatnonzero((values < low) | (values > high))
+    if outside.size:
+        first = int(outside[0])
+        raise InvalidArgumentError(
+            f"{name}[{first}] = {values[first]:g} lies outside {where} = [{low:g}, {high:g}]"
+            + (f" ({outside.size} entries do)" if outside.size > 1 else ""))

@@ -32,7 +32,7 @@ def test_shocktube_and_valve(tmp_path):
 
 def test_bad_arguments_exit_with_status_2(tmp_path, capsys):
     assert _run(["valve", "--closure-time", "-1", "--out", str(tmp_path)]) == 2
-    assert "closure_time" in capsys.readouterr().err
+    assert "--closure-time" in capsys.readouterr().err
     assert _run(["burgers", "--size", "1", "--out", str(tmp_path)]) == 2
 
 

@@ -25,7 +25,7 @@ from partflow.cpm.impl import scalar_kernels as kernels
 from partflow.cpm.impl.interpolation import integrate_nodes, interpolate_nodes
 from partflow.cpm.stats import CPMStats
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
-from partflow.validation import check_choice, check_finite_array, check_integer, check_real
+from partflow.validation import check_choice, check_finite_array, check_inside, check_integer, check_real
 
 LAW_CODES = {"linear": 0, "burgers": 1}
 
@@ -109,6 +109,11 @@ class ScalarCPM:
             raise InvalidArgumentError(f"positions has {x.size} particle(s); at least 2 are needed")
         if np.any(np.diff(x) < 0):
             raise InvalidArgumentError("positions must be sorted in increasing order")
+        domain = "the domain [x_left, x_right]"
+        check_inside("positions", x, self.x_left, self.x_right, domain)
+        if len(shocks):
+            triples = check_finite_array("shocks", [tuple(s) for s in shocks], ndim=2, shape=(None, 3))
+            check_inside("shock position shocks[:, 0]", triples[:, 0], self.x_left, self.x_right, domain)
         self.add_spacing = check_real("add_spacing", add_spacing, low=0.0, low_open=True)
         self.merge_spacing = check_real("merge_spacing", 0.1 * self.add_spacing if merge_spacing is None
                                         else merge_spacing, low=0.0, high=0.5 * self.add_spacing)

@@ -48,7 +48,7 @@ from partflow.cpm.system_walls import WallMixin
 from partflow.cpm.systems import CharacteristicSystem, WaterHammerSystem
 from partflow.cpm.waves import riemann_waves
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
-from partflow.validation import check_finite_array, check_integer, check_real
+from partflow.validation import check_finite_array, check_inside, check_integer, check_real
 
 
 @dataclass
@@ -122,6 +122,9 @@ class SystemCPM(ShockParticleMixin, EventMixin, WallMixin, ManagementMixin):
                 raise InvalidArgumentError(f"family {k} has {self.x[k].size} particle(s); at least 2 are needed")
             if np.any(np.diff(self.x[k]) < 0):
                 raise InvalidArgumentError(f"positions[{k}] must be sorted in increasing order")
+            check_inside(f"positions[{k}]", self.x[k], self.x_left, self.x_right, "the domain [x_left, x_right]")
+        check_inside("shock positions", np.array([s.x for s in shocks], dtype=float), self.x_left, self.x_right,
+                     "the domain [x_left, x_right]")
         self.shocks = sorted(shocks, key=lambda s: (s.x, s.family))
         self.time = 0.0
         self.stats = SystemCPMStats()
@@ -153,14 +156,19 @@ class SystemCPM(ShockParticleMixin, EventMixin, WallMixin, ManagementMixin):
         grid = np.linspace(xl, xr, count)
         for xj in jumps:
             grid = grid[np.abs(grid - check_real("jump", xj, low=xl, high=xr)) > 1e-12]
-        w_grid = system.invariants(np.asarray(h0(grid), dtype=float), np.asarray(v0(grid), dtype=float))
-        check_finite_array("initial invariants", w_grid)
+        h_grid, v_grid = np.asarray(h0(grid), dtype=float), np.asarray(v0(grid), dtype=float)
+        check_finite_array("initial h", h_grid)
+        check_finite_array("initial v", v_grid)
+        system.check_states("the initial data", h_grid, v_grid)
+        w_grid = system.invariants(h_grid, v_grid)
         positions = [list(grid) for _ in range(m)]
         values = [list(w_grid[k]) for k in range(m)]
         shocks: list[ShockParticle] = []
         for xj in jumps:
             probe = np.array([xj - 1e-12, xj + 1e-12])
-            w_sides = system.invariants(np.asarray(h0(probe), dtype=float), np.asarray(v0(probe), dtype=float))
+            h_sides, v_sides = np.asarray(h0(probe), dtype=float), np.asarray(v0(probe), dtype=float)
+            system.check_states(f"the initial data at the jump x = {xj:g}", h_sides, v_sides)
+            w_sides = system.invariants(h_sides, v_sides)
             for wave in riemann_waves(system, w_sides[:, 0], w_sides[:, 1]):
                 k = wave.family
                 if wave.is_shock:

@@ -27,6 +27,7 @@ import numpy as np
 
 from partflow.errors import InvalidArgumentError, PartflowError
 from partflow.exact.isothermal import (
+    STATE_LIMIT,
     isothermal_boundary_state,
     isothermal_riemann,
     isothermal_shock_from_invariant,
@@ -41,9 +42,19 @@ class CharacteristicSystem(ABC):
 
     families: int = 2
     name: str = "system"
+    #: the physical range of the states the system accepts: ``|h|, |v| <= state_limit``
+    state_limit: float = math.inf
     #: families whose speed does not vary across their own waves: a jump there travels as a
     #: coincident particle pair and never becomes a shock particle
     linearly_degenerate: frozenset[int] = frozenset()
+
+    def check_states(self, name: str, h: np.ndarray, v: np.ndarray) -> None:
+        """Refuse states ``(h, v)`` (``name`` says whose) outside :attr:`state_limit` or not finite."""
+        for label, values in (("h", h), ("v", v)):
+            worst = float(np.max(np.abs(np.asarray(values, dtype=float)), initial=0.0))
+            if not worst <= self.state_limit:
+                raise InvalidArgumentError(f"{name}: |{label}| reaches {worst:g}; the {self.name} system accepts "
+                                           f"states with |h|, |v| <= {self.state_limit:g}")
 
     @abstractmethod
     def invariants(self, h: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -131,6 +142,7 @@ class IsothermalSystem(WaterHammerSystem):
     speeds ``v -+ 1``; ``U = (e^h, e^h v)``, ``F = (e^h v, e^h v^2 + e^h)``, ``S = (0, -lambda e^h v)``."""
 
     name = "isothermal"
+    state_limit = STATE_LIMIT  # partflow.exact.isothermal.STATE_LIMIT: log density and Mach number
 
     def speeds(self, w: np.ndarray) -> np.ndarray:
         v = w[1] - w[0]
@@ -205,6 +217,9 @@ class LinearAcousticSystem(WaterHammerSystem):
     travels as a coincident particle pair and never forms a shock particle."""
 
     name = "linear-acoustic"
+    #: the model holds for |v| << 1 (velocities in units of the wave speed); the bound only keeps
+    #: products of two states (the schemes' squares) finite
+    state_limit = 1e150
     linearly_degenerate = frozenset({0, 1})
 
     def speeds(self, w: np.ndarray) -> np.ndarray:

@@ -18,6 +18,7 @@ from partflow.cpm.cases import METHODS, CaseResult
 from partflow.cpm.system_cases import shock_diagnostics
 from partflow.cpm.system_cpm import SystemCPM, SystemTrajectory
 from partflow.cpm.systems import IsothermalSystem, LinearAcousticSystem
+from partflow.errors import InvalidArgumentError
 from partflow.exact.water_hammer import forced_response, linear_water_hammer
 from partflow.fv.hyperbolic1d import SystemFVLaw, solve_fv
 from partflow.validation import check_choice, check_integer, check_real
@@ -57,6 +58,8 @@ def run_valve(method: str, size: int, *, v0: float = 1e-3, closure_time: float =
     v0 = check_real("v0", v0, low=0.0, low_open=True)
     model = {"linear": LinearAcousticSystem, "isothermal": IsothermalSystem}[
         check_choice("system", system, ("linear", "isothermal"))]()
+    sample_interval = check_real("sample_interval", sample_interval, low=0.0, low_open=True)
+    t_end = check_real("t_end", t_end, low=sample_interval)
     valve = valve_closure(v0, t0, closure_time)
     times = (np.arange(int(t_end / sample_interval)) + 0.5) * sample_interval
     start = time.perf_counter()
@@ -97,8 +100,12 @@ def run_valve(method: str, size: int, *, v0: float = 1e-3, closure_time: float =
 def head_rise_and_period(times: np.ndarray, head: np.ndarray, v0: float, t0: float) -> tuple[float, float]:
     """Joukowsky rise ``mean(h)/v0`` over ``(t0 + 0.2, t0 + 1.8)`` (the first plateau) and the period:
     the mean spacing of the upward crossings of the mean head ``h = 0`` (from ``h < 0`` to ``h > 0``,
-    located by linear interpolation between samples)."""
+    located by linear interpolation between samples; NaN with fewer than two crossings). The samples
+    must reach into the plateau."""
     plateau = (times > t0 + 0.2) & (times < t0 + 1.8)
+    if not plateau.any():
+        raise InvalidArgumentError(f"the head history (t up to {np.max(times, initial=0.0):g}) holds no sample in "
+                                   f"the first plateau (t0 + 0.2, t0 + 1.8) = ({t0 + 0.2:g}, {t0 + 1.8:g})")
     rise = float(np.mean(head[plateau]) / v0)
     up = np.flatnonzero((head[:-1] < 0.0) & (head[1:] >= 0.0))
     crossings = times[up] - head[up] * (times[up + 1] - times[up]) / (head[up + 1] - head[up])

@@ -20,6 +20,23 @@ from scipy.optimize import brentq
 from partflow.errors import InvalidArgumentError
 from partflow.validation import check_choice, check_finite_array, check_integer, check_real
 
+#: The states this module (and the CPM and FV runs of the isothermal system) accept: ``|h| <= 100`` and
+#: ``|v| <= 100``, ``h = ln(rho)`` the log density and ``v`` the velocity in units of the sound speed
+#: (the invariants ``(h -+ v)/2`` within the same bound). That is a density ratio up to ``e^200`` and
+#: Mach 100, beyond any isothermal gas, while ``e^h (1 + v^2)`` of the conservation form and the
+#: ``sinh``/``exp`` of the wave curves stay far from overflow (``e^100 ~ 2.7e43``; a state of 710
+#: overflows ``e^h``, and ``v = 1e300`` the ``sinh`` of the shock curves).
+STATE_LIMIT = 100.0
+#: The bound of the wave functions (shock curves, boundary states, wave kinds): every middle and
+#: wall state reached from data within :data:`STATE_LIMIT` lies within it (``|v_*| <= 300``,
+#: ``-200 <= h_* <= 110``), and ``e^{(h_b - h_a)/2} <= e^{400}`` stays finite.
+WAVE_LIMIT = 4.0 * STATE_LIMIT
+
+
+def check_state(name: str, value: object, limit: float = STATE_LIMIT) -> float:
+    """``value`` as a float in ``[-limit, limit]`` (default :data:`STATE_LIMIT`)."""
+    return check_real(name, value, low=-limit, high=limit)
+
 
 def _velocity_after_1_wave(h: float, h_left: float, v_left: float) -> float:
     if h > h_left:
@@ -43,7 +60,7 @@ def isothermal_wave(family: int, h_left: float, v_left: float, h_right: float,
     the wave is a rarefaction and has no single speed (``None``). Returns ``(kind, speed)``.
     """
     k = check_integer("family", family, minimum=0, maximum=1)
-    hl, vl, hr, vr = (check_real(name, value) for name, value in
+    hl, vl, hr, vr = (check_state(name, value, WAVE_LIMIT) for name, value in
                       (("h_left", h_left), ("v_left", v_left), ("h_right", h_right), ("v_right", v_right)))
     if k == 0 and hr > hl:
         return "shock", vl - math.exp(0.5 * (hr - hl))
@@ -119,15 +136,15 @@ class IsothermalRiemannSolution:
 
 def isothermal_riemann(h_left: float, v_left: float, h_right: float, v_right: float,
                        x0: float = 0.0) -> IsothermalRiemannSolution:
-    """Solve the Riemann problem ``(h_L, v_L) | (h_R, v_R)`` at ``x0`` for any finite states.
+    """Solve the Riemann problem ``(h_L, v_L) | (h_R, v_R)`` at ``x0`` for states within :data:`STATE_LIMIT`.
 
     The middle head ``h_*`` is the root of ``phi_1(h) = phi_2(h)`` (``phi_1`` decreasing,
     ``phi_2`` increasing, so the root is unique), found by Brent's method to round-off.
     """
-    hl = check_real("h_left", h_left)
-    vl = check_real("v_left", v_left)
-    hr = check_real("h_right", h_right)
-    vr = check_real("v_right", v_right)
+    hl = check_state("h_left", h_left)
+    vl = check_state("v_left", v_left)
+    hr = check_state("h_right", h_right)
+    vr = check_state("v_right", v_right)
     x0 = check_real("x0", x0)
 
     def gap(h: float) -> float:
@@ -151,9 +168,9 @@ def isothermal_shock_partner(h_ahead: float, v_ahead: float, h_behind: float, fa
     ``v_behind = v_ahead - 2 sinh((h_behind - h_ahead)/2)``, speed ``v_ahead - e^{(h_behind - h_ahead)/2}``.
     Returns ``(v_behind, speed)``.
     """
-    ha = check_real("h_ahead", h_ahead)
-    va = check_real("v_ahead", v_ahead)
-    hb = check_real("h_behind", h_behind, low=ha, low_open=True)
+    ha = check_state("h_ahead", h_ahead, WAVE_LIMIT)
+    va = check_state("v_ahead", v_ahead, WAVE_LIMIT)
+    hb = check_real("h_behind", h_behind, low=ha, high=WAVE_LIMIT, low_open=True)
     sign = -1.0 if check_integer("family", family, minimum=0, maximum=1) == 0 else 1.0
     return va + sign * 2.0 * math.sinh(0.5 * (hb - ha)), va + sign * math.exp(0.5 * (hb - ha))
 
@@ -169,9 +186,9 @@ def isothermal_shock_from_invariant(h_ahead: float, v_ahead: float, w_behind: fl
     lies between 0 and half the right side), found by Brent's method. ``d > 0`` is a compressive
     (Lax) shock; ``d <= 0`` continues the same Rankine-Hugoniot curve (an expansion shock, which the
     caller must not keep). Returns ``(h_behind, v_behind, speed)``."""
-    ha = check_real("h_ahead", h_ahead)
-    va = check_real("v_ahead", v_ahead)
-    wb = check_real("w_behind", w_behind)
+    ha = check_state("h_ahead", h_ahead, WAVE_LIMIT)
+    va = check_state("v_ahead", v_ahead, WAVE_LIMIT)
+    wb = check_state("w_behind", w_behind, WAVE_LIMIT)
     k = check_integer("family", family, minimum=0, maximum=1)
     sign = -1.0 if k == 0 else 1.0
     right_side = 2.0 * wb - (ha + sign * va)  # 2 (w_behind - w_ahead)
@@ -195,8 +212,8 @@ def isothermal_boundary_state(h_inside: float, v_inside: float, *, side: str, he
     this is the middle state of the mirrored Riemann problem ``(h, v) | (h, -v)``. The wave must enter
     the domain: the incoming characteristic speed at the wall must point inwards (subsonic flow).
     Returns ``(h_wall, v_wall)``."""
-    hi = check_real("h_inside", h_inside)
-    vi = check_real("v_inside", v_inside)
+    hi = check_state("h_inside", h_inside, WAVE_LIMIT)
+    vi = check_state("v_inside", v_inside, WAVE_LIMIT)
     side = check_choice("side", side, ("left", "right"))
     if (head is None) == (velocity is None):
         raise InvalidArgumentError("give exactly one of head and velocity")
@@ -205,10 +222,10 @@ def isothermal_boundary_state(h_inside: float, v_inside: float, *, side: str, he
         return _velocity_after_1_wave(h, hi, vi) if side == "right" else _velocity_before_2_wave(h, hi, vi)
 
     if head is not None:
-        h_wall = check_real("head", head)
+        h_wall = check_state("head", head, WAVE_LIMIT)
         v_wall = curve(h_wall)
     else:
-        v_wall = check_real("velocity", velocity)
+        v_wall = check_state("velocity", velocity, WAVE_LIMIT)
         sign = 1.0 if side == "right" else -1.0  # phi_1 decreases, phi_2 increases in h
 
         def gap(h: float) -> float:
