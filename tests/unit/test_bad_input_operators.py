@@ -9,7 +9,7 @@ from partflow import validation
 from partflow.arrangements import perturbed_lattice
 from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError
 from partflow.operators import Box, build_operators, padded_laplacian
-from partflow.operators.assembly import MIN_SEPARATION
+from partflow.operators.cloud_checks import MIN_SEPARATION
 
 
 def _lattice(n: int) -> np.ndarray:
@@ -53,11 +53,22 @@ def test_near_coincident_particles_are_refused(method):
     pts = _lattice(16)
     pts[1] = pts[0] + [1e-7, 0.0]
     with pytest.raises(DegenerateNeighbourhoodError, match=r"particle 0 at .* is 1e-07 from particle 1 at .*below "
-                                                           r"0.01 of the local spacing .*near-coincident") as info:
+                                                           r"min_separation = 0.01 of the local spacing 0.06\d* ?: "
+                                                           r"near-coincident") as info:
         build_operators(pts, 3.1 / 16, method=method, box=Box.unit(2, True))
     assert info.value.index == 0
     with pytest.raises(DegenerateNeighbourhoodError, match="near-coincident"):
         padded_laplacian(pts, 3.1 / 16, method=method, box=Box.unit(2, True), block_capacity=np.array([60_000]))
+    # a caller that keeps its particles apart itself may skip the check (then PS runs, SD finds its
+    # moment matrix singular)
+    if method == "ps":
+        padded_laplacian(pts, 3.1 / 16, method=method, box=Box.unit(2, True), block_capacity=None, min_separation=0.0)
+    else:
+        with pytest.raises(DegenerateNeighbourhoodError, match="singular or ill-conditioned"):
+            padded_laplacian(pts, 3.1 / 16, method=method, box=Box.unit(2, True), block_capacity=None,
+                             min_separation=0.0)
+    with pytest.raises(InvalidArgumentError, match=r"min_separation = 1 is outside the allowed range \[0, 1\)"):
+        build_operators(pts, 3.1 / 16, method=method, box=Box.unit(2, True), min_separation=1.0)
 
 
 def test_separation_just_above_the_floor_is_accepted():

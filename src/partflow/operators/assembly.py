@@ -15,6 +15,13 @@ import scipy.sparse as sp
 
 from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError
 from partflow.operators.box import Box
+from partflow.operators.cloud_checks import (
+    MIN_SEPARATION,
+    check_entries,
+    check_resolution,
+    check_separation,
+    estimated_entries,
+)
 from partflow.operators.impl.neighbour_kernels import CHUNK, CellList, count_neighbours
 from partflow.operators.impl.operator_kernels import (
     STATUS_OK,
@@ -23,9 +30,8 @@ from partflow.operators.impl.operator_kernels import (
     particle_smoothing_kernel,
     smoothing_difference_kernel,
 )
-from partflow.operators.impl.separation_kernels import nearest_in_rows
 from partflow.operators.neighbours import _check_cloud, _check_radius, cell_list
-from partflow.validation import check_choice, check_finite_array, check_memory, check_real
+from partflow.validation import check_choice, check_finite_array, check_real
 
 METHODS = ("ps", "sd")
 #: Largest accepted 1-norm condition number of the scaled SD moment matrix. On periodic
@@ -74,95 +80,6 @@ def _check_field(values: object, n: int, allow_columns: bool = True) -> np.ndarr
     return field
 
 
-#: Near-coincident particles: a neighbour closer than this fraction of a particle's local spacing
-#: (:func:`local_spacing`) is refused. PS and SD terms grow like ``1/r^2`` (PS returns values of
-#: order 1/separation for a smooth field), so such a pair would dominate its rows; the MPPM
-#: particle management removes fluid pairs far earlier (closer than half a spacing).
-MIN_SEPARATION = 1e-2
-#: Bytes an operator entry takes while it is assembled: its column index (4, one copy per matrix),
-#: the Laplacian value (8) and the d gradient values (8 each); see :func:`_check_entries`.
-INDEX_BYTES = 4
-VALUE_BYTES = 8
-
-
-def local_spacing(counts: np.ndarray, r_e: float, dimension: int) -> np.ndarray:
-    """Mean particle spacing around each particle from its neighbour count ``k`` within ``r_e``:
-    ``(|B(r_e)| / k)^(1/d)`` with ``|B| = 2 r_e`` in 1-D and ``pi r_e^2`` in 2-D (a lattice of
-    spacing ``h`` gives about ``h``; at a bounded edge the half-empty ball makes it larger)."""
-    ball = 2.0 * r_e if dimension == 1 else np.pi * r_e * r_e
-    return (ball / np.maximum(counts, 1)) ** (1.0 / dimension)
-
-
-def _distance_to(pts: np.ndarray, i: int, box: Box) -> np.ndarray:
-    """Distances from particle ``i`` to every particle (minimum image in periodic directions)."""
-    delta = pts - pts[i]
-    lengths = box.lengths
-    for k in range(box.dimension):
-        if box.periodic[k]:
-            delta[:, k] -= lengths[k] * np.round(delta[:, k] / lengths[k])
-    return np.hypot.reduce(delta, axis=1) if box.dimension > 1 else np.abs(delta[:, 0])
-
-
-def _check_resolution(counts: np.ndarray, pts: np.ndarray, r_e: float, box: Box) -> None:
-    """Spacing rule on local nearest-neighbour distances: every particle needs at least ``d``
-    neighbours within ``r_e`` (1-D: one, 2-D: two), i.e. ``r_e`` must exceed each particle's distance to
-    its ``d``-th nearest neighbour. On any lattice of spacing ``h`` (periodic, or bounded with its edges
-    and corners) that distance is ``h``, so there the rule is ``r_e > h``; a clustered cloud is judged
-    particle by particle, not by its mean spacing (box measure / n). Raises
-    :class:`DegenerateNeighbourhoodError` naming the first particle that fails and the smallest
-    ``r_e`` that would pass there."""
-    d = box.dimension
-    bad = np.flatnonzero(counts < d)
-    if bad.size == 0:
-        return
-    i = int(bad[0])
-    distances = np.sort(_distance_to(pts, i, box))
-    needed = float(distances[d]) if distances.size > d else float("inf")  # distances[0] is the particle itself
-    position = tuple(float(v) for v in pts[i])
-    more = f"; {bad.size - 1} other particle(s) fail too" if bad.size > 1 else ""
-    raise DegenerateNeighbourhoodError(
-        f"particle {i} at {position} ({int(counts[i])} neighbours within r_e = {r_e:g}): r_e must exceed its "
-        f"distance to its {'nearest' if d == 1 else 'second-nearest'} neighbour (the local spacing); allowed "
-        f"range there ({needed:g}, inf) (typically 2 to 4 local spacings){more}",
-        index=i, position=position, neighbour_count=int(counts[i]))
-
-
-def _check_separation(pts: np.ndarray, box: Box, starts: np.ndarray, ends: np.ndarray, indices: np.ndarray,
-                      counts: np.ndarray, r_e: float) -> None:
-    """Refuse near-coincident particles, PS and SD alike: each particle's nearest neighbour must lie at
-    least :data:`MIN_SEPARATION` times its :func:`local_spacing` away (read off the assembled rows)."""
-    nearest = nearest_in_rows(pts, starts, ends, indices, box.lengths, np.asarray(box.periodic))
-    floor = MIN_SEPARATION * local_spacing(counts, r_e, box.dimension)
-    bad = np.flatnonzero(nearest < floor)
-    if bad.size == 0:
-        return
-    i = int(bad[0])
-    j = int(np.argmin(np.where(np.arange(pts.shape[0]) == i, np.inf, _distance_to(pts, i, box))))
-    position = tuple(float(v) for v in pts[i])
-    more = f"; {bad.size - 1} other particle(s) have such a neighbour too" if bad.size > 1 else ""
-    raise DegenerateNeighbourhoodError(
-        f"particle {i} at {position} is {nearest[i]:.3g} from particle {j} at {tuple(float(v) for v in pts[j])}, "
-        f"below {MIN_SEPARATION:g} of the local spacing {floor[i] / MIN_SEPARATION:.3g}: near-coincident "
-        f"particles make PS and SD terms of order 1/separation; remove or merge one of them{more}",
-        index=i, position=position, neighbour_count=int(counts[i]))
-
-
-def _check_entries(r_e: float, entries: float, n: int, matrices: int) -> None:
-    """Refuse, before allocating them, ``matrices`` operators of ``entries`` entries each that need more
-    memory than :func:`partflow.validation.check_memory` allows (the influence radius sets their size)."""
-    check_memory("r_e", r_e, entries * matrices * (INDEX_BYTES + VALUE_BYTES),
-                 f"{entries:.3g} operator entries per matrix ({n} particles, {matrices} matrices; typically r_e is "
-                 "2 to 4 particle spacings)")
-
-
-def _estimated_entries(n: int, r_e: float, box: Box) -> float:
-    """Entries of the operators of ``n`` particles spread evenly over ``box``: ``n (1 + k)`` with ``k``
-    the expected neighbours within ``r_e``, ``n |B(r_e)| / |box|`` (at most ``n - 1``). A clustered cloud
-    has more; :func:`_exact_assembly` checks its exact count before allocating."""
-    ball = 2.0 * r_e if box.dimension == 1 else np.pi * r_e * r_e
-    return n * (1.0 + min(n - 1.0, n * ball / float(np.prod(box.lengths))))
-
-
 def _raise_degenerate(status: np.ndarray, pts: np.ndarray, counts: np.ndarray, method: str,
                       condition: np.ndarray | None, max_condition: float, r_e: float) -> None:
     bad = np.flatnonzero(status != STATUS_OK)
@@ -186,17 +103,18 @@ def _raise_degenerate(status: np.ndarray, pts: np.ndarray, counts: np.ndarray, m
 
 
 def _checked_inputs(positions: object, r_e: object, method: object, box: object, max_condition: object,
-                    matrices: int) -> tuple[str, np.ndarray, float, float]:
-    """``(method, positions as a checked (n, d) array, r_e, max_condition)`` of an assembly call of
-    ``matrices`` operators (their memory estimated from an even spread of the particles)."""
+                    matrices: int, min_separation: object) -> tuple[str, np.ndarray, float, float, float]:
+    """``(method, positions as a checked (n, d) array, r_e, max_condition, min_separation)`` of an assembly
+    call of ``matrices`` operators (their memory estimated from an even spread of the particles)."""
     chosen = check_choice("method", method, METHODS)
     if not isinstance(box, Box):
         raise InvalidArgumentError(f"box must be a partflow.operators.Box, got {type(box).__name__}")
     pts = _check_cloud(positions, box, minimum=2)
     radius = _check_radius(r_e, box)
     kappa_max = check_real("max_condition", max_condition, low=1.0)
-    _check_entries(radius, _estimated_entries(pts.shape[0], radius, box), pts.shape[0], matrices)
-    return chosen, pts, radius, kappa_max
+    fraction = check_real("min_separation", min_separation, low=0.0, high=1.0, high_open=True)
+    check_entries(radius, estimated_entries(pts.shape[0], radius, box), pts.shape[0], matrices)
+    return chosen, pts, radius, kappa_max, fraction
 
 
 def _run_kernel(method: str, pts: np.ndarray, radius: float, cells: CellList, op_indptr: np.ndarray, nnz: int,
@@ -224,28 +142,28 @@ def _run_kernel(method: str, pts: np.ndarray, radius: float, cells: CellList, op
 
 
 def _exact_assembly(method: str, positions: object, pts: np.ndarray, radius: float, box: Box, cells: CellList,
-                    laplacian: bool, gradient: bool, kappa_max: float
+                    laplacian: bool, gradient: bool, kappa_max: float, fraction: float
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The two-pass assembly (counting pass, then rows at their offsets); raises on a degenerate
     neighbourhood. Returns neighbour counts, row pointers, indices, Laplacian and gradient data and
-    the condition numbers (SD). Checks the cloud first (:func:`_check_resolution`, the memory of the
-    counted entries, then :func:`_check_separation` on the assembled rows)."""
+    the condition numbers (SD). Checks the cloud first (:mod:`partflow.operators.cloud_checks`: the
+    spacing rule, the memory of the counted entries, then near-coincidence on the assembled rows)."""
     indptr = count_neighbours(pts, radius, cells)
     counts = np.diff(indptr)
-    _check_resolution(counts, pts, radius, box)
+    check_resolution(counts, pts, radius, box)
     op_indptr = operator_indptr(indptr)
-    _check_entries(radius, float(op_indptr[-1]), pts.shape[0], int(laplacian) + (pts.shape[1] if gradient else 0))
+    check_entries(radius, float(op_indptr[-1]), pts.shape[0], int(laplacian) + (pts.shape[1] if gradient else 0))
     op_indices, lap_data, grad_data, status, condition, _ = _run_kernel(
         method, pts, radius, cells, op_indptr, int(op_indptr[-1]), laplacian, gradient, kappa_max,
         np.empty(0, dtype=np.int64), 0, np.empty(0, dtype=np.int64))
-    _check_separation(pts, box, op_indptr[:-1], op_indptr[1:], op_indices, counts, radius)
+    check_separation(pts, box, op_indptr[:-1], op_indptr[1:], op_indices, counts, radius, fraction)
     _raise_degenerate(status, np.asarray(positions, dtype=float), counts, method, condition, kappa_max, radius)
     return counts, op_indptr, op_indices, lap_data, grad_data, condition
 
 
 def build_operators(positions: np.ndarray, r_e: float, *, method: str, box: Box,
-                    laplacian: bool = True, gradient: bool = True,
-                    max_condition: float = DEFAULT_MAX_CONDITION) -> ParticleOperators:
+                    laplacian: bool = True, gradient: bool = True, max_condition: float = DEFAULT_MAX_CONDITION,
+                    min_separation: float = MIN_SEPARATION) -> ParticleOperators:
     """Assemble the PS or SD gradient and Laplacian of the cloud ``positions`` (shape ``(n, d)``).
 
     PS (seed slide "Velocity Diffusion", with 2d in place of the slide's 4 = 2d for d = 2):
@@ -253,6 +171,12 @@ def build_operators(positions: np.ndarray, r_e: float, *, method: str, box: Box,
     ``grad_i = d/sum(w) sum_j (phi_j - phi_i)(r_j - r_i) w_ij / r_ij^2``.
     SD (slides "Smoothing difference"): per particle the 2x2 (1-D) or 5x5 (2-D) system
     ``C q = b`` for ``q = (phi_x, phi_y, phi_xx, phi_xy, phi_yy)``.
+
+    The cloud must resolve ``r_e`` particle by particle (at least ``d`` neighbours within ``r_e``),
+    hold no near-coincident pair (nearest neighbour at least ``min_separation`` times the local
+    spacing, default :data:`~partflow.operators.cloud_checks.MIN_SEPARATION`; 0 skips this check, for a
+    caller that keeps its particles apart itself) and fit in memory (estimated before allocating); see
+    :mod:`partflow.operators.cloud_checks`.
 
     Raises :class:`DegenerateNeighbourhoodError` naming the first particle whose neighbourhood
     cannot support the operator, and :class:`InvalidArgumentError` for bad arguments.
@@ -263,11 +187,12 @@ def build_operators(positions: np.ndarray, r_e: float, *, method: str, box: Box,
     if not (laplacian or gradient):
         raise InvalidArgumentError("at least one of laplacian and gradient must be True")
     dimension = box.dimension if isinstance(box, Box) else 1
-    chosen, pts, radius, kappa_max = _checked_inputs(positions, r_e, method, box, max_condition,
-                                                     int(laplacian) + (dimension if gradient else 0))
+    chosen, pts, radius, kappa_max, fraction = _checked_inputs(positions, r_e, method, box, max_condition,
+                                                               int(laplacian) + (dimension if gradient else 0),
+                                                               min_separation)
     n, d = pts.shape
     counts, op_indptr, op_indices, lap_data, grad_data, condition = _exact_assembly(
-        chosen, positions, pts, radius, box, cell_list(pts, radius, box), laplacian, gradient, kappa_max)
+        chosen, positions, pts, radius, box, cell_list(pts, radius, box), laplacian, gradient, kappa_max, fraction)
 
     # scipy may sort a matrix's indices in place, so no two matrices share index arrays.
     matrices: list[sp.csr_matrix] = []
@@ -327,7 +252,8 @@ def _checked_capacity(block_capacity: object, blocks_count: int, n: int) -> np.n
 
 
 def padded_laplacian(positions: np.ndarray, r_e: float, *, method: str, box: Box, block_capacity: np.ndarray | None,
-                     max_condition: float = DEFAULT_MAX_CONDITION) -> PaddedLaplacian:
+                     max_condition: float = DEFAULT_MAX_CONDITION,
+                     min_separation: float = MIN_SEPARATION) -> PaddedLaplacian:
     """The Laplacian of ``build_operators(positions, r_e, method=method, box=box, gradient=False)``
     assembled without its counting pass, for a caller that rebuilds it every step (the MPPM solver).
 
@@ -339,13 +265,14 @@ def padded_laplacian(positions: np.ndarray, r_e: float, *, method: str, box: Box
     block does not fit, the exact two-pass assembly is used (no padding) and ``used`` is taken from
     it. Errors as :func:`build_operators`.
     """
-    chosen, pts, radius, kappa_max = _checked_inputs(positions, r_e, method, box, max_condition, 1)
+    chosen, pts, radius, kappa_max, fraction = _checked_inputs(positions, r_e, method, box, max_condition, 1,
+                                                               min_separation)
     n, blocks_count = pts.shape[0], (pts.shape[0] + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK
     cells = cell_list(pts, radius, box)
     if block_capacity is not None:
         capacity = _checked_capacity(block_capacity, blocks_count, n)
         blocks = np.concatenate([[0], np.cumsum(capacity)])
-        _check_entries(radius, float(blocks[-1]), n, 1)
+        check_entries(radius, float(blocks[-1]), n, 1)
         width = int(min(capacity.max(), 4 * capacity.max() // ROWS_PER_BLOCK + 64))
         op_indptr = np.empty(n + 1, dtype=np.int64)
         op_indptr[n] = blocks[-1]
@@ -353,13 +280,14 @@ def padded_laplacian(positions: np.ndarray, r_e: float, *, method: str, box: Box
         op_indices, lap_data, _, status, condition, used = _run_kernel(
             chosen, pts, radius, cells, op_indptr, int(blocks[-1]), True, False, kappa_max, blocks, width, lengths)
         if used.min() >= 0:
-            _check_resolution(lengths, pts, radius, box)
-            _check_separation(pts, box, op_indptr[:-1], op_indptr[:-1] + lengths + 1, op_indices, lengths, radius)
+            check_resolution(lengths, pts, radius, box)
+            check_separation(pts, box, op_indptr[:-1], op_indptr[:-1] + lengths + 1, op_indices, lengths, radius,
+                              fraction)
             _raise_degenerate(status, np.asarray(positions, dtype=float), lengths, chosen, condition, kappa_max,
                               radius)
             return PaddedLaplacian(op_indptr[:-1], op_indptr[:-1] + lengths + 1, op_indices, lap_data, used)
     _, op_indptr, op_indices, lap_data, _, _ = _exact_assembly(chosen, positions, pts, radius, box, cells, True,
-                                                               False, kappa_max)
+                                                               False, kappa_max, fraction)
     used = np.diff(op_indptr[np.minimum(np.arange(blocks_count + 1) * ROWS_PER_BLOCK, n)])
     return PaddedLaplacian(op_indptr[:-1], op_indptr[1:], op_indices, lap_data, used)
 
