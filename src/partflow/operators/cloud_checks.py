@@ -55,13 +55,19 @@ def check_resolution(counts: np.ndarray, pts: np.ndarray, r_e: float, box: Box) 
     i = int(bad[0])
     distances = np.sort(_distance_to(pts, i, box))
     needed = float(distances[d]) if distances.size > d else float("inf")  # distances[0] is the particle itself
-    position = tuple(float(v) for v in pts[i])
-    more = f"; {bad.size - 1} other particle(s) fail too" if bad.size > 1 else ""
-    raise DegenerateNeighbourhoodError(
-        f"particle {i} at {position} ({int(counts[i])} neighbours within r_e = {r_e:g}): r_e must exceed its "
-        f"distance to its {'nearest' if d == 1 else 'second-nearest'} neighbour (the local spacing); allowed "
-        f"range there ({needed:g}, inf) (typically 2 to 4 local spacings){more}",
-        index=i, position=position, neighbour_count=int(counts[i]))
+    _refuse(i, pts, counts, bad.size, f"particle {i} at {_at(pts, i)} ({int(counts[i])} neighbours within r_e = "
+            f"{r_e:g}): r_e must exceed its distance to its {'nearest' if d == 1 else 'second-nearest'} neighbour "
+            f"(the local spacing); allowed range there ({needed:g}, inf) (typically 2 to 4 local spacings)")
+
+
+def _at(pts: np.ndarray, i: int) -> tuple[float, ...]:
+    return tuple(float(v) for v in pts[i])
+
+
+def _refuse(i: int, pts: np.ndarray, counts: np.ndarray, failing: int, message: str) -> None:
+    """Raise :class:`DegenerateNeighbourhoodError` for particle ``i``, the first of ``failing``."""
+    more = f"; {failing - 1} other particle(s) fail too" if failing > 1 else ""
+    raise DegenerateNeighbourhoodError(message + more, index=i, position=_at(pts, i), neighbour_count=int(counts[i]))
 
 
 def check_separation(pts: np.ndarray, box: Box, starts: np.ndarray, ends: np.ndarray, indices: np.ndarray,
@@ -78,13 +84,9 @@ def check_separation(pts: np.ndarray, box: Box, starts: np.ndarray, ends: np.nda
         return
     i = int(bad[0])
     j = int(np.argmin(np.where(np.arange(pts.shape[0]) == i, np.inf, _distance_to(pts, i, box))))
-    position = tuple(float(v) for v in pts[i])
-    more = f"; {bad.size - 1} other particle(s) have such a neighbour too" if bad.size > 1 else ""
-    raise DegenerateNeighbourhoodError(
-        f"particle {i} at {position} is {nearest[i]:.3g} from particle {j} at {tuple(float(v) for v in pts[j])}, "
-        f"below min_separation = {fraction:g} of the local spacing {floor[i] / fraction:.3g}: near-coincident "
-        f"particles make PS and SD terms of order 1/separation; remove or merge one of them{more}",
-        index=i, position=position, neighbour_count=int(counts[i]))
+    _refuse(i, pts, counts, bad.size, f"particle {i} at {_at(pts, i)} is {nearest[i]:.3g} from particle {j} at "
+            f"{_at(pts, j)}, below min_separation = {fraction:g} of the local spacing {floor[i] / fraction:.3g}: "
+            "near-coincident particles make PS and SD terms of order 1/separation; remove or merge one of them")
 
 
 def check_entries(r_e: float, entries: float, n: int, matrices: int) -> None:
