@@ -15,6 +15,13 @@ import scipy.sparse as sp
 
 from partflow.errors import DegenerateNeighbourhoodError, InvalidArgumentError
 from partflow.operators.box import Box
+from partflow.operators.cloud_checks import (
+    MIN_SEPARATION,
+    check_entries,
+    check_resolution,
+    check_separation,
+    estimated_entries,
+)
 from partflow.operators.impl.neighbour_kernels import CHUNK, CellList, count_neighbours
 from partflow.operators.impl.operator_kernels import (
     STATUS_OK,
@@ -73,15 +80,6 @@ def _check_field(values: object, n: int, allow_columns: bool = True) -> np.ndarr
     return field
 
 
-def _check_spacing(r_e: float, pts: np.ndarray, box: Box) -> None:
-    """``r_e`` must exceed the mean particle spacing (box measure / n)^(1/d)."""
-    spacing = float((np.prod(box.lengths) / pts.shape[0]) ** (1.0 / box.dimension))
-    if r_e <= spacing:
-        raise InvalidArgumentError(
-            f"r_e = {r_e:g} is not larger than the mean particle spacing {spacing:g}; "
-            f"allowed range ({spacing:g}, inf) (typically 2 to 4 spacings)")
-
-
 def _raise_degenerate(status: np.ndarray, pts: np.ndarray, counts: np.ndarray, method: str,
                       condition: np.ndarray | None, max_condition: float, r_e: float) -> None:
     bad = np.flatnonzero(status != STATUS_OK)
@@ -104,16 +102,19 @@ def _raise_degenerate(status: np.ndarray, pts: np.ndarray, counts: np.ndarray, m
                                        neighbour_count=int(counts[i]), condition_number=kappa)
 
 
-def _checked_inputs(positions: object, r_e: object, method: object, box: object,
-                    max_condition: object) -> tuple[str, np.ndarray, float, float]:
-    """``(method, positions as a checked (n, d) array, r_e, max_condition)`` of an assembly call."""
+def _checked_inputs(positions: object, r_e: object, method: object, box: object, max_condition: object,
+                    matrices: int, min_separation: object) -> tuple[str, np.ndarray, float, float, float]:
+    """``(method, positions as a checked (n, d) array, r_e, max_condition, min_separation)`` of an assembly
+    call of ``matrices`` operators (their memory estimated from an even spread of the particles)."""
     chosen = check_choice("method", method, METHODS)
     if not isinstance(box, Box):
         raise InvalidArgumentError(f"box must be a partflow.operators.Box, got {type(box).__name__}")
     pts = _check_cloud(positions, box, minimum=2)
     radius = _check_radius(r_e, box)
-    _check_spacing(radius, pts, box)
-    return chosen, pts, radius, check_real("max_condition", max_condition, low=1.0)
+    kappa_max = check_real("max_condition", max_condition, low=1.0)
+    fraction = check_real("min_separation", min_separation, low=0.0, high=1.0, high_open=True)
+    check_entries(radius, estimated_entries(pts.shape[0], radius, box), pts.shape[0], matrices)
+    return chosen, pts, radius, kappa_max, fraction
 
 
 def _run_kernel(method: str, pts: np.ndarray, radius: float, cells: CellList, op_indptr: np.ndarray, nnz: int,
@@ -140,25 +141,29 @@ def _run_kernel(method: str, pts: np.ndarray, radius: float, cells: CellList, op
     return op_indices, lap_data, grad_data, status, condition, used
 
 
-def _exact_assembly(method: str, positions: object, pts: np.ndarray, radius: float, cells: CellList,
-                    laplacian: bool, gradient: bool, kappa_max: float
+def _exact_assembly(method: str, positions: object, pts: np.ndarray, radius: float, box: Box, cells: CellList,
+                    laplacian: bool, gradient: bool, kappa_max: float, fraction: float
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The two-pass assembly (counting pass, then rows at their offsets); raises on a degenerate
     neighbourhood. Returns neighbour counts, row pointers, indices, Laplacian and gradient data and
-    the condition numbers (SD)."""
+    the condition numbers (SD). Checks the cloud first (:mod:`partflow.operators.cloud_checks`: the
+    spacing rule, the memory of the counted entries, then near-coincidence on the assembled rows)."""
     indptr = count_neighbours(pts, radius, cells)
+    counts = np.diff(indptr)
+    check_resolution(counts, pts, radius, box)
     op_indptr = operator_indptr(indptr)
+    check_entries(radius, float(op_indptr[-1]), pts.shape[0], int(laplacian) + (pts.shape[1] if gradient else 0))
     op_indices, lap_data, grad_data, status, condition, _ = _run_kernel(
         method, pts, radius, cells, op_indptr, int(op_indptr[-1]), laplacian, gradient, kappa_max,
         np.empty(0, dtype=np.int64), 0, np.empty(0, dtype=np.int64))
-    counts = np.diff(indptr)
+    check_separation(pts, box, op_indptr[:-1], op_indptr[1:], op_indices, counts, radius, fraction)
     _raise_degenerate(status, np.asarray(positions, dtype=float), counts, method, condition, kappa_max, radius)
     return counts, op_indptr, op_indices, lap_data, grad_data, condition
 
 
 def build_operators(positions: np.ndarray, r_e: float, *, method: str, box: Box,
-                    laplacian: bool = True, gradient: bool = True,
-                    max_condition: float = DEFAULT_MAX_CONDITION) -> ParticleOperators:
+                    laplacian: bool = True, gradient: bool = True, max_condition: float = DEFAULT_MAX_CONDITION,
+                    min_separation: float = MIN_SEPARATION) -> ParticleOperators:
     """Assemble the PS or SD gradient and Laplacian of the cloud ``positions`` (shape ``(n, d)``).
 
     PS (seed slide "Velocity Diffusion", with 2d in place of the slide's 4 = 2d for d = 2):
@@ -167,18 +172,27 @@ def build_operators(positions: np.ndarray, r_e: float, *, method: str, box: Box,
     SD (slides "Smoothing difference"): per particle the 2x2 (1-D) or 5x5 (2-D) system
     ``C q = b`` for ``q = (phi_x, phi_y, phi_xx, phi_xy, phi_yy)``.
 
+    The cloud must resolve ``r_e`` particle by particle (at least ``d`` neighbours within ``r_e``),
+    hold no near-coincident pair (nearest neighbour at least ``min_separation`` times the local
+    spacing, default :data:`~partflow.operators.cloud_checks.MIN_SEPARATION`; 0 skips this check, for a
+    caller that keeps its particles apart itself) and fit in memory (estimated before allocating); see
+    :mod:`partflow.operators.cloud_checks`.
+
     Raises :class:`DegenerateNeighbourhoodError` naming the first particle whose neighbourhood
     cannot support the operator, and :class:`InvalidArgumentError` for bad arguments.
     """
-    chosen, pts, radius, kappa_max = _checked_inputs(positions, r_e, method, box, max_condition)
     for flag, value in (("laplacian", laplacian), ("gradient", gradient)):
         if not isinstance(value, bool | np.bool_):
             raise InvalidArgumentError(f"{flag} must be True or False, got {value!r}")
     if not (laplacian or gradient):
         raise InvalidArgumentError("at least one of laplacian and gradient must be True")
+    dimension = box.dimension if isinstance(box, Box) else 1
+    chosen, pts, radius, kappa_max, fraction = _checked_inputs(positions, r_e, method, box, max_condition,
+                                                               int(laplacian) + (dimension if gradient else 0),
+                                                               min_separation)
     n, d = pts.shape
     counts, op_indptr, op_indices, lap_data, grad_data, condition = _exact_assembly(
-        chosen, positions, pts, radius, cell_list(pts, radius, box), laplacian, gradient, kappa_max)
+        chosen, positions, pts, radius, box, cell_list(pts, radius, box), laplacian, gradient, kappa_max, fraction)
 
     # scipy may sort a matrix's indices in place, so no two matrices share index arrays.
     matrices: list[sp.csr_matrix] = []
@@ -238,7 +252,8 @@ def _checked_capacity(block_capacity: object, blocks_count: int, n: int) -> np.n
 
 
 def padded_laplacian(positions: np.ndarray, r_e: float, *, method: str, box: Box, block_capacity: np.ndarray | None,
-                     max_condition: float = DEFAULT_MAX_CONDITION) -> PaddedLaplacian:
+                     max_condition: float = DEFAULT_MAX_CONDITION,
+                     min_separation: float = MIN_SEPARATION) -> PaddedLaplacian:
     """The Laplacian of ``build_operators(positions, r_e, method=method, box=box, gradient=False)``
     assembled without its counting pass, for a caller that rebuilds it every step (the MPPM solver).
 
@@ -250,12 +265,14 @@ def padded_laplacian(positions: np.ndarray, r_e: float, *, method: str, box: Box
     block does not fit, the exact two-pass assembly is used (no padding) and ``used`` is taken from
     it. Errors as :func:`build_operators`.
     """
-    chosen, pts, radius, kappa_max = _checked_inputs(positions, r_e, method, box, max_condition)
+    chosen, pts, radius, kappa_max, fraction = _checked_inputs(positions, r_e, method, box, max_condition, 1,
+                                                               min_separation)
     n, blocks_count = pts.shape[0], (pts.shape[0] + ROWS_PER_BLOCK - 1) // ROWS_PER_BLOCK
     cells = cell_list(pts, radius, box)
     if block_capacity is not None:
         capacity = _checked_capacity(block_capacity, blocks_count, n)
         blocks = np.concatenate([[0], np.cumsum(capacity)])
+        check_entries(radius, float(blocks[-1]), n, 1)
         width = int(min(capacity.max(), 4 * capacity.max() // ROWS_PER_BLOCK + 64))
         op_indptr = np.empty(n + 1, dtype=np.int64)
         op_indptr[n] = blocks[-1]
@@ -263,11 +280,14 @@ def padded_laplacian(positions: np.ndarray, r_e: float, *, method: str, box: Box
         op_indices, lap_data, _, status, condition, used = _run_kernel(
             chosen, pts, radius, cells, op_indptr, int(blocks[-1]), True, False, kappa_max, blocks, width, lengths)
         if used.min() >= 0:
+            check_resolution(lengths, pts, radius, box)
+            check_separation(pts, box, op_indptr[:-1], op_indptr[:-1] + lengths + 1, op_indices, lengths, radius,
+                              fraction)
             _raise_degenerate(status, np.asarray(positions, dtype=float), lengths, chosen, condition, kappa_max,
                               radius)
             return PaddedLaplacian(op_indptr[:-1], op_indptr[:-1] + lengths + 1, op_indices, lap_data, used)
-    _, op_indptr, op_indices, lap_data, _, _ = _exact_assembly(chosen, positions, pts, radius, cells, True, False,
-                                                               kappa_max)
+    _, op_indptr, op_indices, lap_data, _, _ = _exact_assembly(chosen, positions, pts, radius, box, cells, True,
+                                                               False, kappa_max, fraction)
     used = np.diff(op_indptr[np.minimum(np.arange(blocks_count + 1) * ROWS_PER_BLOCK, n)])
     return PaddedLaplacian(op_indptr[:-1], op_indptr[1:], op_indices, lap_data, used)
 
