@@ -1,6 +1,6 @@
 """PyClaw beside partflow on the Burgers step (``nox -s peers``; needs Clawpack, built with gfortran).
 
-Problem (the seed's "Burger's Equation (1)", case ``step`` of partflow.cpm.cases): u_t + (u^2/2)_x = 0
+Problem (the seed's "Burger's Equation (1)", case ``step`` of partflow.cases.cpm_scalar): u_t + (u^2/2)_x = 0
 on [-1, 1], u0 = 1 for x < -0.5 and 0.5 otherwise, t = 0.5; exact shock at x = -0.5 + 0.75 t.
 PyClaw: ClawSolver1D with the compiled Burgers Riemann solver (riemann.burgers_1D), second order
 with the Van Leer limiter, extrapolation boundaries, CFL 0.8. L1 of a finite-volume result is the
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from partflow.cpm.cases import run_scalar_case
+from partflow.cases.cpm_scalar import run_scalar_case
 from partflow.exact import burgers_riemann
 
 CELLS = (100, 200, 400, 800, 1600)

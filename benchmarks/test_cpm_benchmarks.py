@@ -5,9 +5,9 @@ import numba
 import numpy as np
 import pytest
 
+from partflow.cases.cpm_scalar import run_scalar_case
+from partflow.cases.cpm_systems import run_shock_tube
 from partflow.cpm import ScalarCPM, sample_particles
-from partflow.cpm.cases import run_scalar_case
-from partflow.cpm.system_cases import run_shock_tube
 from partflow.systems.scalar import BURGERS
 
 LOOP_PARTICLES = 20_000

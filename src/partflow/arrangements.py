@@ -1,4 +1,4 @@
-"""Particle arrangements of the seed's operator studies (slide "Analysis of Laplacian operator")."""
+"""Particle arrangements of the seed's operator studies (Hwang's slide "Analysis of Laplacian operator")."""
 
 from __future__ import annotations
 

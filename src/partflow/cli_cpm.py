@@ -27,11 +27,11 @@ from pathlib import Path
 
 import numpy as np
 
+from partflow.cases.cpm_interactions import INTERACTION_CASES
+from partflow.cases.cpm_scalar import METHODS, SCALAR_CASES, CaseResult
+from partflow.cases.cpm_systems import SHOCK_TUBES
+from partflow.cases.cpm_water_hammer import head_rise_and_period
 from partflow.cli_common import print_error
-from partflow.cpm.cases import METHODS, SCALAR_CASES, CaseResult
-from partflow.cpm.interaction_cases import INTERACTION_CASES
-from partflow.cpm.system_cases import SHOCK_TUBES
-from partflow.cpm.water_hammer_cases import head_rise_and_period
 from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
 from partflow.exact.isothermal import STATE_LIMIT, isothermal_riemann
 from partflow.systems.characteristic import LinearAcousticSystem
@@ -49,11 +49,15 @@ SAMPLE_BYTES = 64
 #: Most time steps a run may take (about a day at the measured ~1 ms per Python-level step).
 MAX_TIME_STEPS = 1e8
 #: Head sampling interval of ``partflow run valve`` and the end of the first plateau after ``--t0``
-#: (:func:`~partflow.cpm.water_hammer_cases.head_rise_and_period`).
+#: (:func:`~partflow.cases.cpm_water_hammer.head_rise_and_period`).
 SAMPLE_INTERVAL = 0.01
 PLATEAU_END = 1.8
 #: Trajectory frames of the x-t plot of each case (the valve: per unit of time).
 FRAMES = {"burgers": 40, "shocktube": 30, "interaction": 120, "valve": 40}
+
+#: the modules whose sources (with everything they import) a CPM run depends on
+CASE_MODULES = ("partflow.cases.cpm_scalar", "partflow.cases.cpm_systems", "partflow.cases.cpm_interactions",
+                "partflow.cases.cpm_water_hammer")
 
 
 def add_cpm_commands(subparsers: argparse._SubParsersAction) -> None:
@@ -65,7 +69,8 @@ def add_cpm_commands(subparsers: argparse._SubParsersAction) -> None:
                         help="CPM particles (per family); FV cells are 20x this unless --cells is given")
     common.add_argument("--cells", type=int, default=None, help="FV cells")
     common.add_argument("--out", type=Path, default=Path("cpm_out"), help="output folder")
-    burgers = subparsers.add_parser("burgers", parents=[common], help="CPM scalar cases (seed 'Burger's Equation')",
+    burgers = subparsers.add_parser("burgers", parents=[common],
+                                    help="CPM scalar cases (Hwang's slide 'Burger's Equation')",
                                     description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     burgers.add_argument("--case", choices=tuple(SCALAR_CASES), default="step")
     burgers.set_defaults(handler=run_burgers_command, kernel_group="cpm", command_name="burgers")
@@ -178,7 +183,7 @@ def _report(results: list[CaseResult]) -> None:
 def _save(out: Path, stem: str, results: list[CaseResult], args: argparse.Namespace) -> None:
     """``out/stem.npz``: per method ``x``, ``solution`` and ``exact``, and, as JSON strings, the run's
     ``parameters`` (every flag, the sizes each method ran with) and ``provenance`` (partflow's version,
-    revision, the digest of the CPM and FV sources, the libraries)."""
+    revision, the digest of the case modules and all they import (CPM, FV, exact solutions), the libraries)."""
     from partflow import __version__
     from partflow.provenance import closure_digest, code_provenance
 
@@ -190,7 +195,7 @@ def _save(out: Path, stem: str, results: list[CaseResult], args: argparse.Namesp
     flags = {key: (str(value) if isinstance(value, Path) else value) for key, value in vars(args).items()
              if key not in ("handler", "kernel_group")}
     parameters = {"case": stem, **flags, "final_sizes": {r.method: r.size for r in results}}
-    provenance = {**code_provenance(), "solver": closure_digest(("partflow.cpm", "partflow.fv"))}
+    provenance = {**code_provenance(), "solver": closure_digest(CASE_MODULES)}
     np.savez(out / f"{stem}.npz", **arrays, parameters=np.array(json.dumps(parameters)),
              provenance=np.array(json.dumps(provenance)), partflow_version=np.array(__version__))
 
@@ -211,7 +216,7 @@ def _guarded(run, args: argparse.Namespace | None = None, default_size: int = 0)
 
 def run_burgers_command(args: argparse.Namespace) -> int:
     """Run one scalar case with the chosen methods; write figures and npz into ``args.out``."""
-    from partflow.cpm.cases import run_scalar_case
+    from partflow.cases.cpm_scalar import run_scalar_case
 
     return _guarded(lambda: _run_profile_case(
         args, args.case, lambda m, size, **kw: run_scalar_case(args.case, m, size, **kw), default_size=33,
@@ -221,7 +226,7 @@ def run_burgers_command(args: argparse.Namespace) -> int:
 def _run_profile_case(args: argparse.Namespace, name: str, runner, *, default_size: int, record: int,
                       title: str, labels: tuple[str, ...] | None = None) -> int:
     """Run ``runner(method, size)`` for the chosen methods, report, plot profiles and CPM trajectories, save."""
-    from partflow.cpm.plotting import plot_profiles, plot_trajectory
+    from partflow.cases.cpm_plotting import plot_profiles, plot_trajectory
 
     args.out.mkdir(parents=True, exist_ok=True)
     results = []
@@ -240,7 +245,7 @@ def _run_profile_case(args: argparse.Namespace, name: str, runner, *, default_si
 
 def run_shocktube_command(args: argparse.Namespace) -> int:
     """Run one shock tube with the chosen methods; write figures and npz into ``args.out``."""
-    from partflow.cpm.system_cases import run_shock_tube
+    from partflow.cases.cpm_systems import run_shock_tube
 
     states = None if args.states is None else tuple(args.states)
     return _guarded(lambda: _run_profile_case(
@@ -252,7 +257,7 @@ def run_shocktube_command(args: argparse.Namespace) -> int:
 
 def run_interaction_command(args: argparse.Namespace) -> int:
     """Run one shock-interaction case with the chosen methods; write figures and npz into ``args.out``."""
-    from partflow.cpm.interaction_cases import run_interaction
+    from partflow.cases.cpm_interactions import run_interaction
 
     return _guarded(lambda: _run_profile_case(
         args, args.case, lambda m, size, **kw: run_interaction(args.case, m, size, **kw), default_size=11,
@@ -261,8 +266,8 @@ def run_interaction_command(args: argparse.Namespace) -> int:
 
 def run_valve_command(args: argparse.Namespace) -> int:
     """Run a valve closure with the chosen methods; print rise and period; write figures and npz."""
-    from partflow.cpm.plotting import plot_head_history, plot_trajectory
-    from partflow.cpm.water_hammer_cases import run_valve
+    from partflow.cases.cpm_plotting import plot_head_history, plot_trajectory
+    from partflow.cases.cpm_water_hammer import run_valve
 
     def run() -> int:
         args.out.mkdir(parents=True, exist_ok=True)

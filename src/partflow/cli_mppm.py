@@ -62,7 +62,7 @@ SIGNAL_EXIT = {signal.SIGINT: 130, signal.SIGTERM: 143}
 def _add_case(subparsers: argparse._SubParsersAction, spec: CaseSpec) -> None:
     """A sub-command for the registered case ``spec``: its parameters' flags (types, defaults and choices
     from the case and settings dataclasses) and the run-control flags."""
-    parser = subparsers.add_parser(spec.name, help=f"MPPM {spec.title.lower()} (seed slides '{spec.title}')",
+    parser = subparsers.add_parser(spec.name, help=f"MPPM {spec.title.lower()} (Hwang's slides '{spec.title}')",
                                    description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     for parameter in spec.parameters:
         default = spec.default(parameter)

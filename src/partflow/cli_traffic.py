@@ -1,4 +1,4 @@
-"""``partflow run traffic``: the LWR traffic cases (seed slide "Traffic flow (LWR model)") from the command line.
+"""``partflow run traffic``: the LWR traffic cases (Hwang's slide "Traffic flow (LWR model)") from the command line.
 
     partflow run traffic --case sine|light|red --size N --t-end T --method all --out DIR
     partflow run traffic --case diverge|merge --size N --out DIR
@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from partflow import __version__
+from partflow.cases.cpm_scalar import METHODS
 from partflow.cli_common import print_error
-from partflow.cpm.cases import METHODS
 from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
 from partflow.validation import check_integer, check_output_directory, check_real
 
@@ -31,7 +31,7 @@ JUNCTIONS = ("diverge", "merge")
 
 def add_traffic_commands(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``traffic`` sub-command to the sub-parsers of ``partflow run``."""
-    traffic = subparsers.add_parser("traffic", help="CPM for LWR traffic (seed 'Traffic flow (LWR model)')",
+    traffic = subparsers.add_parser("traffic", help="CPM for LWR traffic (Hwang's slide 'Traffic flow (LWR model)')",
                                     description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     traffic.add_argument("--case", choices=CASES, default="sine")
     traffic.add_argument("--method", choices=(*METHODS, "all"), default="all", help="solver (default: all)")
@@ -61,8 +61,8 @@ def _run(args: argparse.Namespace) -> int:
     out = check_output_directory("--out", args.out)
     if args.case in JUNCTIONS:
         return _run_junction(args.case, size, t_end, out)
-    from partflow.cpm.plotting import plot_profiles, plot_trajectory
-    from partflow.cpm.traffic_cases import LAW, TRAFFIC_CASES, run_traffic_case
+    from partflow.cases.cpm_plotting import plot_profiles, plot_trajectory
+    from partflow.cases.cpm_traffic import LAW, TRAFFIC_CASES, run_traffic_case
 
     case = TRAFFIC_CASES[args.case]
     t_end = case.t_end if t_end is None else t_end
@@ -92,7 +92,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _run_junction(name: str, size: int, t_end: float | None, out: Path) -> int:
-    from partflow.cpm.traffic_junction_cases import T_END, run_junction
+    from partflow.cases.cpm_traffic_junctions import T_END, run_junction
 
     if t_end is not None and t_end != T_END:
         raise InvalidArgumentError(f"--t-end = {t_end:g}: the junction cases run to t = {T_END:g} (before any wave "

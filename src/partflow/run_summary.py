@@ -1,12 +1,12 @@
 """The headline figure of an MPPM run, for the line ``partflow run`` prints at its end.
 
-* cavity (seed slides "Cavity flow"): the largest deviation of the particle velocities from Ghia,
+* cavity (Hwang's slides "Cavity flow"): the largest deviation of the particle velocities from Ghia,
   Ghia & Shin (1982), ``max |u - u_Ghia|`` over Ghia's points on the vertical centreline ``x = 0.5``
   and ``max |v - v_Ghia|`` on the horizontal one ``y = 0.5`` (the points
   :func:`partflow.reference_tables.ghia` keeps), the particle velocities sampled there by the
   quadratic weighted least-squares interpolation (:meth:`~partflow.mppm.solver.Stepper.sample`, as
   the cavity studies do); only at the Reynolds numbers Ghia tabulates.
-* step (seed slides "Backward facing step flow"): the reattachment length ``x1/S`` on the lower wall
+* step (Hwang's slides "Backward facing step flow"): the reattachment length ``x1/S`` on the lower wall
   and the upper-wall separated region ``x4/S .. x5/S`` where present
   (:func:`partflow.mppm.step.particle_separation_lengths`, Armaly et al.'s notation, ``S`` the step height).
 * both: the steady residual ``max |du|/dt`` (:mod:`partflow.mppm.solver`) once it is finite (one

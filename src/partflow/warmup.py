@@ -54,10 +54,10 @@ def _mppm_runs() -> None:
 
 
 def _cpm_runs() -> None:
-    from partflow.cpm.cases import METHODS, SCALAR_CASES, run_scalar_case, sine_mass_drift
-    from partflow.cpm.interaction_cases import INTERACTION_CASES, run_interaction
-    from partflow.cpm.system_cases import SHOCK_TUBES, run_shock_tube
-    from partflow.cpm.water_hammer_cases import run_valve
+    from partflow.cases.cpm_interactions import INTERACTION_CASES, run_interaction
+    from partflow.cases.cpm_scalar import METHODS, SCALAR_CASES, run_scalar_case, sine_mass_drift
+    from partflow.cases.cpm_systems import SHOCK_TUBES, run_shock_tube
+    from partflow.cases.cpm_water_hammer import run_valve
 
     for method in METHODS:
         record = 4 if method == "cpm" else 0  # the command line records CPM trajectories

@@ -7,8 +7,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from partflow.cases.cpm_systems import run_shock_tube
 from partflow.cpm import ScalarCPM
-from partflow.cpm.system_cases import run_shock_tube
 from partflow.cpm.system_cpm import SystemCPM
 from partflow.errors import PartflowError
 from partflow.exact import isothermal_riemann

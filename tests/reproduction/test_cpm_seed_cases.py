@@ -4,9 +4,9 @@
 import numpy as np
 import pytest
 
-from partflow.cpm.cases import run_scalar_case
-from partflow.cpm.system_cases import run_shock_tube
-from partflow.cpm.water_hammer_cases import head_rise_and_period, run_valve
+from partflow.cases.cpm_scalar import run_scalar_case
+from partflow.cases.cpm_systems import run_shock_tube
+from partflow.cases.cpm_water_hammer import head_rise_and_period, run_valve
 
 pytestmark = pytest.mark.reproduction
 

@@ -9,14 +9,15 @@ import numpy as np
 import pytest
 
 from partflow import validation
+from partflow.cases.cpm_water_hammer import head_rise_and_period, run_valve
 from partflow.cli import main
 from partflow.cli_common import ERROR_PREFIX
-from partflow.cpm.scalar import BURGERS, ScalarCPM
+from partflow.cpm.scalar import ScalarCPM
 from partflow.cpm.system_cpm import SystemCPM
-from partflow.cpm.water_hammer_cases import head_rise_and_period, run_valve
 from partflow.errors import InvalidArgumentError
 from partflow.exact.isothermal import isothermal_riemann
 from partflow.systems.characteristic import IsothermalSystem
+from partflow.systems.scalar import BURGERS
 
 
 def _one_error(capsys) -> str:

@@ -5,9 +5,9 @@ exactly enough (piecewise between break points) to see a shock displaced by 1e-7
 import numpy as np
 import pytest
 
+from partflow.cases.cpm_systems import run_shock_tube
 from partflow.cli import main
 from partflow.cpm.norms import piecewise_l1
-from partflow.cpm.system_cases import run_shock_tube
 from partflow.cpm.waves import make_wave, riemann_waves
 from partflow.errors import InvalidArgumentError
 from partflow.exact import isothermal_riemann, isothermal_shock_partner

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
+from partflow.cases.cpm_interactions import INTERACTION_CASES, run_interaction
 from partflow.cpm import SystemCPM, boundary_wave, closed_end, make_wave, riemann_waves
-from partflow.cpm.interaction_cases import INTERACTION_CASES, run_interaction
 from partflow.errors import InvalidArgumentError
 from partflow.exact import isothermal_riemann, isothermal_shock_partner, shock_collision, shock_reflection
 from partflow.systems.characteristic import (

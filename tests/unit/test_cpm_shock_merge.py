@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
+from partflow.cases.cpm_scalar import MERGE_JUMPS, MERGE_STATES, SCALAR_CASES, run_scalar_case
 from partflow.cpm import ScalarCPM, sample_particles
-from partflow.cpm.cases import MERGE_JUMPS, MERGE_STATES, SCALAR_CASES, run_scalar_case
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
 from partflow.exact import burgers_merging_shocks, burgers_merging_shocks_positions
 from partflow.systems.scalar import BURGERS

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
+from partflow.cases.cpm_systems import run_shock_tube
+from partflow.cases.cpm_water_hammer import head_rise_and_period, run_valve
 from partflow.cpm.boundaries import FreeBoundary, constant_head, periodic_head, valve_closure
-from partflow.cpm.system_cases import run_shock_tube
 from partflow.cpm.system_cpm import SystemCPM
-from partflow.cpm.water_hammer_cases import head_rise_and_period, run_valve
 from partflow.errors import InvalidArgumentError
 from partflow.systems.characteristic import (
     IsothermalSystem,
@@ -105,7 +105,7 @@ def test_bad_input_gives_clear_errors():
 def test_ramp_start_shock_agrees_with_a_fine_solution_of_the_same_data():
     """From a ramp the exact solution is not the Riemann solution (its shock is displaced by O(ramp width));
     against a fine Van Leer solution of the same ramp data CPM's shock is within the issue's 1e-3."""
-    from partflow.cpm.cases import fv_shock_positions
+    from partflow.cases.cpm_scalar import fv_shock_positions
 
     width = 1.0 / 40
     cpm = run_shock_tube("tube1", "cpm", 41, ramp=True, samples=1000)

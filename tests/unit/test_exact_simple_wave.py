@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from partflow.cpm.smooth_cases import HUMP, hump_breaking, run_hump
+from partflow.cases.cpm_smooth import HUMP, hump_breaking, run_hump
 from partflow.errors import InvalidArgumentError
 from partflow.exact.simple_wave import hump, isothermal_simple_wave
 

@@ -15,8 +15,8 @@ import pytest  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import NullFormatter  # noqa: E402
 
-from partflow.cpm.cases import CaseResult  # noqa: E402
-from partflow.cpm.plotting import plot_convergence, plot_head_history, plot_profiles, plot_trajectory  # noqa: E402
+from partflow.cases.cpm_plotting import plot_convergence, plot_head_history, plot_profiles, plot_trajectory  # noqa: E402
+from partflow.cases.cpm_scalar import CaseResult  # noqa: E402
 from partflow.cpm.scalar import Trajectory  # noqa: E402
 from partflow.plotting import (  # noqa: E402
     add_order_lines,

@@ -17,11 +17,14 @@ import pytest
 import partflow
 
 ROOT = Path(partflow.__file__).resolve().parent
-FORBIDDEN = {("fv", "mppm"), ("mppm", "fv"), ("mesh", "mppm"), ("mesh", "fv"), ("mesh", "cpm"), ("fv", "cpm"),
-             ("systems", "cpm"), ("systems", "fv"), ("exact", "cpm"), ("exact", "fv")}
-# The laws shared by cpm and fv live in partflow.systems. cpm's case modules (cases.py and the
-# *_cases.py beside it) still run the FV baselines, an edge cpm -> fv that issue 18 moves into a case
-# layer above both methods; no cycle is allowed.
+METHODS = ("mppm", "cpm", "fv", "transport")
+#: no method imports another method; the layers below the methods import none of them; and the case
+#: layer (partflow.cases, which runs a method beside its baselines) is imported by no method
+FORBIDDEN = ({(a, b) for a in METHODS for b in METHODS if a != b}
+             | {(low, method) for low in ("mesh", "systems", "exact", "operators") for method in METHODS}
+             | {(method, "cases") for method in METHODS})
+# The laws shared by cpm and fv live in partflow.systems, the 1-D cases that run both in
+# partflow.cases; no cycle is allowed.
 ALLOWED_CYCLES: list[frozenset[str]] = []
 
 
@@ -145,8 +148,8 @@ def test_every_cycle_fails_the_cpm_fv_one_included():
     assert violations(graph) == ["import cycle among ['a', 'b', 'c']"]
     graph["fv"].add("cpm")
     graph["cpm"].add("fv")
-    assert violations(graph) == ["partflow.fv imports partflow.cpm", "import cycle among ['a', 'b', 'c']",
-                                 "import cycle among ['cpm', 'fv']"]
+    assert violations(graph) == ["partflow.cpm imports partflow.fv", "partflow.fv imports partflow.cpm",
+                                 "import cycle among ['a', 'b', 'c']", "import cycle among ['cpm', 'fv']"]
 
 
 def test_relative_and_function_level_imports_are_seen(tmp_path):

@@ -122,3 +122,12 @@ def test_no_name_in_the_package_reads_as_the_reynolds_number_and_the_radius():
                 names = [node.arg]
             offenders += [f"{path.relative_to(ROOT)}:{node.lineno}" for name in names if name == "re"]
     assert not offenders, offenders
+
+
+def test_docstrings_name_hwangs_slides_not_the_seed_file():
+    """A reader without the seed file learns whose slides a docstring cites (issue 17 item 7)."""
+    offenders = [f"{path.relative_to(ROOT)}:{number}"
+                 for path in sorted((ROOT / "src" / "partflow").rglob("*.py"))
+                 for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
+                 if re.search(r"\bseed(?:'s)? slides?\b", line)]
+    assert not offenders, offenders

@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from partflow.cli import main
-from partflow.cpm.traffic_cases import (
+from partflow.cases.cpm_traffic import (
     LAW,
     LIGHT,
     SINE,
@@ -15,6 +14,7 @@ from partflow.cpm.traffic_cases import (
     sine_breaking,
     sine_particle_error,
 )
+from partflow.cli import main
 from partflow.errors import InvalidArgumentError
 from partflow.systems.traffic import GreenshieldsLaw
 from partflow.verification.framework import Kind

@@ -8,8 +8,8 @@ import itertools
 import numpy as np
 import pytest
 
-from partflow.cpm import traffic_junction_cases
-from partflow.cpm.traffic_junction_cases import JUNCTION_CASES, run_junction
+from partflow.cases import cpm_traffic_junctions as traffic_junction_cases
+from partflow.cases.cpm_traffic_junctions import JUNCTION_CASES, run_junction
 from partflow.errors import InvalidArgumentError
 from partflow.systems.traffic import GreenshieldsLaw
 from partflow.systems.traffic_junctions import boundary_density, diverge_fluxes, merge_fluxes

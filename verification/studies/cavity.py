@@ -1,4 +1,4 @@
-"""Lid-driven cavity (seed slides "Lid-driven cavity", "Cavity flow"): FV and MPPM against the reference.
+"""Lid-driven cavity (Hwang's slides "Lid-driven cavity", "Cavity flow"): FV and MPPM against the reference.
 
 Studies: ``cavity_fv`` (the time-marching finite-volume solver) and ``cavity_mppm`` (MPPM with PS
 and SD, mesh refinement), each judged against the extrapolated steady reference of

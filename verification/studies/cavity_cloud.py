@@ -1,4 +1,4 @@
-"""Cavity studies on the particle cloud (seed slides "Cavity flow", "CPU time"): ``cavity_stability``
+"""Cavity studies on the particle cloud (Hwang's slides "Cavity flow", "CPU time"): ``cavity_stability``
 (conditioning and stable diffusion numbers on evolved clouds), ``cavity_seed_observation`` (the seed's
 "weird consequences" of PS) and ``cavity_cpu_time`` (the seed's CPU-time table; in ``reports/cavity.md``
 because ``reports/benchmarks.md`` is written by ``nox -s benchmarks`` from pytest-benchmark JSON).
@@ -122,8 +122,8 @@ def sd_better_check(study: str, name: str, ps_error: float, sd_error: float, res
     ``1 + 2 resolution / SD`` (``resolution``: the reference's largest GCI band; each error is measured
     against the same uncertain reference, so each maximum may move by up to the band)."""
     return Check(study, name, ps_error / sd_error, 1.0 + 2.0 * resolution / sd_error, np.inf,
-                 "the seed's claim 'SD better than PS' (slide 'Cavity flow'): SD is consistent on irregular clouds, "
-                 "PS carries an O(1/delta) error; both errors are measured against one reference whose band "
+                 "the seed's claim 'SD better than PS' (Hwang's slide 'Cavity flow'): SD is consistent on irregular "
+                 "clouds, PS carries an O(1/delta) error; both errors are measured against one reference whose band "
                  f"({resolution:.2e}) may move each maximum, so PS's must exceed SD's by more than twice that band, "
                  "the smallest gap this reference resolves")
 

@@ -1,4 +1,4 @@
-"""Pure conduction on a fixed particle cloud (seed slide "Pure conduction").
+"""Pure conduction on a fixed particle cloud (Hwang's slide "Pure conduction").
 
 phi_t = lap(phi) on the periodic unit square, phi(x, y, 0) = sin(2 pi x) sin(2 pi y), exact
 phi = exp(-8 pi^2 t) sin(2 pi x) sin(2 pi y). Particles: the perturbed lattice of the operator

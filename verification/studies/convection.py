@@ -1,4 +1,4 @@
-"""Pure convection in 2-D (seed slides "Pure convection"; issue 20 item 1): a scalar carried by particles
+"""Pure convection in 2-D (Hwang's slides "Pure convection"; issue 20 item 1): a scalar carried by particles
 along the paths of a prescribed divergence-free field, against exact solutions, beside a second-order
 upwind finite-volume advection on the same mesh.
 

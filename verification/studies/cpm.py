@@ -1,4 +1,4 @@
-"""Verification study of the characteristic particle method for scalar laws (seed slides "Linear
+"""Verification study of the characteristic particle method for scalar laws (Hwang's slides "Linear
 Problem" and "Burger's Equation (1)-(2)"): advection, u0 = -x, the step and the sine against their
 exact solutions and against the UD and Van Leer finite-volume schemes, plus two shocks that merge
 (``u0 = 2 | 1.6 | 0``, exact solution from the Rankine-Hugoniot speeds). The system studies are in
@@ -11,7 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
-from partflow.cpm.cases import SCALAR_CASES, run_scalar_case, sine_mass_drift  # noqa: E402
+from partflow.cases.cpm_scalar import SCALAR_CASES, run_scalar_case, sine_mass_drift  # noqa: E402
 from partflow.exact import burgers_sine  # noqa: E402
 from partflow.verification.framework import Check, StudyContext, StudyResult, checks_table, register  # noqa: E402
 from partflow.verification.studies.cpm_common import (  # noqa: E402

@@ -15,9 +15,9 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from partflow.cases.cpm_plotting import plot_convergence, plot_profiles, plot_trajectory  # noqa: E402
+from partflow.cases.cpm_scalar import sweep  # noqa: E402
 from partflow.convergence import observed_order  # noqa: E402
-from partflow.cpm.cases import sweep  # noqa: E402
-from partflow.cpm.plotting import plot_convergence, plot_profiles, plot_trajectory  # noqa: E402
 from partflow.verification.framework import Check, Kind, StudyContext, markdown_table  # noqa: E402
 
 FV_NOTE = ("FV: N uniform cells, CFL 0.8, Godunov (Burgers) / Roe (systems) upwind flux; UD with forward "
@@ -26,7 +26,7 @@ FV_NOTE = ("FV: N uniform cells, CFL 0.8, Godunov (Burgers) / Roe (systems) upwi
 
 def run_sweep(ctx: StudyContext, runner, sizes: dict[str, list[int]], label: str,
               collect: list | None = None) -> tuple[pd.DataFrame, dict]:
-    """:func:`partflow.cpm.cases.sweep` with the runner's progress bar."""
+    """:func:`partflow.cases.cpm_scalar.sweep` with the runner's progress bar."""
     return sweep(runner, sizes, lambda items: ctx.cases(items, label), collect)
 
 
@@ -143,7 +143,7 @@ LAX_WHY = ("every shock particle must satisfy Lax lambda_k(L) > sigma > lambda_k
 
 def shock_residual_checks(study: str, results: list, label: str) -> list[Check]:
     """Lax and Rankine-Hugoniot checks over every shock particle of every CPM run in ``results``: for the
-    systems after every step (:func:`partflow.cpm.system_cases.shock_diagnostics` in ``extra``), for
+    systems after every step (:func:`partflow.cases.cpm_systems.shock_diagnostics` in ``extra``), for
     Burgers Lax at the output time (its kernel moves shocks at the Rankine-Hugoniot speed itself);
     none without a shock."""
     runs = [r for r in results if r.method == "cpm" and r.extra.get("shock_checks", 0) > 0]
@@ -199,7 +199,7 @@ def case_section(ctx: StudyContext, stem: str, title: str, runner, sizes: dict[s
                  collect: list | None = None) -> tuple[pd.DataFrame, dict[str, float], str]:
     """Sweep one case; table, observed orders (``fit_cpm``/``fit_fv``: shown for CPM/the FV baselines; a study
     shows only orders it judges), L1 plot, profiles and an x-t trajectory plot (``record``
-    frames of the CPM run with ``record_size`` particles, seed "Particle Trajectory"); every run's
+    frames of the CPM run with ``record_size`` particles, Hwang's slide "Particle Trajectory"); every run's
     result is appended to ``collect`` if given."""
     frame, finest = run_sweep(ctx, runner, sizes, stem, collect)
     orders = fitted_orders(frame)

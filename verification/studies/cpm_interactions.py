@@ -1,4 +1,4 @@
-"""Verification study of the CPM's shock interactions (front tracking, seed slides "Shock Particle (1)"
+"""Verification study of the CPM's shock interactions (front tracking, Hwang's slides "Shock Particle (1)"
 and "Particle Trajectory"): a head-on collision of two shocks, a shock overtaking another, and the
 reflection of a shock at a closed end and at a reservoir, against their exact solutions
 (:mod:`partflow.exact.interactions`) and against the UD and Van Leer schemes."""
@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from partflow.cpm.interaction_cases import INTERACTION_CASES, run_interaction  # noqa: E402
+from partflow.cases.cpm_interactions import INTERACTION_CASES, run_interaction  # noqa: E402
 from partflow.verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register  # noqa: E402
 from partflow.verification.studies.cpm_common import (  # noqa: E402
     FV_NOTE,

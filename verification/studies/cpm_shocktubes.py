@@ -1,4 +1,4 @@
-"""Verification study of the CPM for the isothermal system: the seed's shock tubes (slides "Shock
+"""Verification study of the CPM for the isothermal system: the seed's shock tubes (Hwang's slides "Shock
 Tube Problem (1)-(3)") against the exact Riemann solution and the UD and Van Leer schemes, from the
 exactly split jump and from ramp data, where CPM has to form its shocks itself.
 
@@ -21,9 +21,9 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from partflow.cases.cpm_smooth import HUMP, HUMP_LAST_TIME, hump_breaking, hump_reference, run_hump  # noqa: E402
+from partflow.cases.cpm_systems import SHOCK_TUBES, ramp_table, run_shock_tube  # noqa: E402
 from partflow.convergence import observed_order  # noqa: E402
-from partflow.cpm.smooth_cases import HUMP, HUMP_LAST_TIME, hump_breaking, hump_reference, run_hump  # noqa: E402
-from partflow.cpm.system_cases import SHOCK_TUBES, ramp_table, run_shock_tube  # noqa: E402
 from partflow.exact import isothermal_riemann  # noqa: E402
 from partflow.exact.independent import isothermal_riemann_by_velocity  # noqa: E402
 from partflow.verification.framework import (  # noqa: E402

@@ -1,4 +1,4 @@
-"""Verification study of CPM for the LWR traffic model (seed slide "Traffic flow (LWR model)", issue 19 item 3):
+"""Verification study of CPM for the LWR traffic model (Hwang's slide "Traffic flow (LWR model)", issue 19 item 3):
 the seed's sine density before and after it breaks, red to green (queue release and clearing time) and green to
 red (a shock running upstream), against the exact solutions of :mod:`partflow.exact.traffic` (characteristics and
 Lax-Oleinik, no CPM or Burgers code) and beside the UD and Van Leer finite-volume schemes; and two junctions (a
@@ -12,8 +12,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from partflow.convergence import observed_order  # noqa: E402
-from partflow.cpm.traffic_cases import (  # noqa: E402
+from partflow.cases.cpm_traffic import (  # noqa: E402
     LAW,
     LIGHT,
     RED,
@@ -25,7 +24,8 @@ from partflow.cpm.traffic_cases import (  # noqa: E402
     sine_particle_error,
     traffic_cpm,
 )
-from partflow.cpm.traffic_junction_cases import JUNCTION_CASES, T_END, run_junction  # noqa: E402
+from partflow.cases.cpm_traffic_junctions import JUNCTION_CASES, T_END, run_junction  # noqa: E402
+from partflow.convergence import observed_order  # noqa: E402
 from partflow.verification.framework import (  # noqa: E402
     Check,
     Kind,

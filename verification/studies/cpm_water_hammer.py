@@ -1,4 +1,4 @@
-"""Verification studies of the CPM for water hammer (seed slides "Sudden Valve Closure (1)-(3)",
+"""Verification studies of the CPM for water hammer (Hwang's slides "Sudden Valve Closure (1)-(3)",
 "Valve Closure Over Finite Time", "Valve Action (3)", "Start-up and Evolution to Steady State" and
 "Periodic Forcing"): valve closure against the exact linear solution, and the reservoir cases with
 friction against their exact steady or periodic states."""
@@ -12,8 +12,8 @@ import matplotlib
 matplotlib.use("Agg")
 import pandas as pd  # noqa: E402
 
-from partflow.cpm.plotting import plot_head_history, plot_trajectory  # noqa: E402
-from partflow.cpm.water_hammer_cases import run_forced, run_startup, run_valve, valve_table  # noqa: E402
+from partflow.cases.cpm_plotting import plot_head_history, plot_trajectory  # noqa: E402
+from partflow.cases.cpm_water_hammer import run_forced, run_startup, run_valve, valve_table  # noqa: E402
 from partflow.verification.framework import Check, StudyContext, StudyResult, checks_table, markdown_table, register  # noqa: E402
 from partflow.verification.studies.cpm_common import (  # noqa: E402
     FV_NOTE,

@@ -1,4 +1,4 @@
-"""The pieces of one MPPM projection step, checked on an evolved cavity cloud (seed slides "Projection
+"""The pieces of one MPPM projection step, checked on an evolved cavity cloud (Hwang's slides "Projection
 method" and "Particle motion").
 
 Two properties of the step that the cavity's and the step's accuracy checks see only weakly:
@@ -70,8 +70,8 @@ def study_mppm_step(ctx: StudyContext) -> StudyResult:
               "cells are fluid cells (particles one cell from the walls): round-off only"),
         Check("mppm_step", f"particles moved with the projected velocity: fraction with r^(n+1) - dt u^(n+1) on an "
               f"old position, {n}^2", fraction, MATCH_FRACTION, 1.0,
-              "r^(n+1) = r* - dt^2 grad p/rho = r^n + dt u^(n+1) (slide 'Particle motion'); only particles that "
-              f"management or the wall margin touched may miss (a few per hundred); a band of {MATCH_FRACTION:g}"),
+              "r^(n+1) = r* - dt^2 grad p/rho = r^n + dt u^(n+1) (Hwang's slide 'Particle motion'); only particles "
+              f"that management or the wall margin touched may miss (a few per hundred); a band of {MATCH_FRACTION:g}"),
     ]
     markdown = (f"Set-up: {SETUP_MPPM}; the SD cavity run at Re 100 on {n}^2 to t = {t_end:g}; a bilinear pressure "
                 "p = 1 + 2x - 3y + 4xy on the cell centres, its gradient sampled at the particles at least one cell "

@@ -1,4 +1,4 @@
-"""Operator error studies of the seed (slides "Analysis of Laplacian operator", "Three-point stencil").
+"""Operator error studies of the seed (Hwang's slides "Analysis of Laplacian operator", "Three-point stencil").
 
 Set-up (the slides give none of it; these are our choices, stated in the report):
 * periodic unit interval / square, particles x_i = ((i-1) + alpha (xi_i - 0.5)) / n_C with

@@ -1,4 +1,4 @@
-"""The seed's three-point stencil analysis (slide "Three-point stencil").
+"""The seed's three-point stencil analysis (Hwang's slide "Three-point stencil").
 
 Particles at x = 0, delta, 1 with Phi(0) = 0, Phi(1) = 1 and Phi(delta) = phi*; the PS and SD
 gradient and Laplacian at the middle particle are plotted against delta. Two data sets:

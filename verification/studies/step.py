@@ -1,4 +1,4 @@
-"""Backward-facing step (seed slides "Backward facing step flow") against Armaly et al. (1983).
+"""Backward-facing step (Hwang's slides "Backward facing step flow") against Armaly et al. (1983).
 
 Studies (``step_fv``, the finite-volume reference with its GCI, is in ``partflow.verification.studies.step_fv``):
 ``step_mppm`` (MPPM with SD and PS: reattachment, particle count, streamlines, the CPU time of the

@@ -1,4 +1,4 @@
-"""Backward-facing step: an ensemble of MPPM realizations per mesh (seed slides "Backward facing step flow").
+"""Backward-facing step: an ensemble of MPPM realizations per mesh (Hwang's slides "Backward facing step flow").
 
 Study ``step_ensemble``. The reattachment length of an MPPM run is not a steady number: the moving
 cloud (particles added into holes, merged, removed at the outlet) leaves x1 fluctuating in time by

@@ -1,4 +1,4 @@
-"""Backward-facing step, study ``step_fv``: the finite-volume reference (seed slides "Backward facing
+"""Backward-facing step, study ``step_fv``: the finite-volume reference (Hwang's slides "Backward facing
 step flow", the "Hwang (numerical)" curve) on three meshes of one geometry, its grid convergence
 (Richardson extrapolation and GCI of Celik et al. 2008), measured mass balances and the outlet-length test.
 

@@ -1,9 +1,10 @@
-"""Characteristic particle method (CPM) for 1-D hyperbolic problems (seed slides from
+"""Characteristic particle method (CPM) for 1-D hyperbolic problems (Hwang's slides from
 "Characteristic particle method (CPM)" on): scalar laws in :mod:`partflow.cpm.scalar`, systems in
 characteristic form in :mod:`partflow.cpm.system_cpm` (the laws themselves live in :mod:`partflow.systems`; Riemann
 waves as particles in :mod:`partflow.cpm.waves`), boundary conditions in
-:mod:`partflow.cpm.boundaries`, the seed's cases in :mod:`partflow.cpm.cases` and
-:mod:`partflow.cpm.water_hammer_cases`, shock interactions in :mod:`partflow.cpm.interaction_cases`."""
+:mod:`partflow.cpm.boundaries`, LWR traffic on the Burgers particles in :mod:`partflow.cpm.traffic`. The
+seed's cases, which run the CPM beside the finite-volume baselines, live in the case layer above both
+methods (:mod:`partflow.cases`, the ``cpm_*`` modules); this package imports no other method."""
 
 from partflow.cpm.boundaries import (
     FreeBoundary,

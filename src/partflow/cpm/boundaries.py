@@ -1,4 +1,4 @@
-"""Boundary conditions of the 2x2 water-hammer systems (seed slide "Boundary Condition").
+"""Boundary conditions of the 2x2 water-hammer systems (Hwang's slide "Boundary Condition").
 
 At a boundary one invariant leaves the domain (``w-`` at the left end, ``w+`` at the right end)
 and is interpolated there from the particles; the other enters and follows from the imposed

@@ -39,7 +39,7 @@ class ScalarCPMStats(CPMStats):
 
 @dataclass
 class Trajectory:
-    """Particle positions recorded at output times, for x-t plots (seed "Particle Trajectory")."""
+    """Particle positions recorded at output times, for x-t plots (Hwang's slide "Particle Trajectory")."""
 
     times: list[float] = field(default_factory=list)
     positions: list[np.ndarray] = field(default_factory=list)

@@ -1,4 +1,4 @@
-"""Event counters of the scalar and system CPM runs (seed "Particle Management" and "Shock Particle")."""
+"""Event counters of the scalar and system CPM runs (Hwang's slide "Particle Management" and "Shock Particle")."""
 
 from __future__ import annotations
 

@@ -1,19 +1,19 @@
-"""Characteristic particle method for systems (seed slides "Particle Method" to "Particle Trajectory").
+"""Characteristic particle method for systems (Hwang's slides "Particle Method" to "Particle Trajectory").
 
 Family ``k`` has particles that move with ``dx/dt = lambda_k`` and carry the invariant ``w_k``
-(updated along the path with the source, seed "Regular Particles (Transmitted)"); every other
+(updated along the path with the source, Hwang's slide "Regular Particles (Transmitted)"); every other
 invariant is interpolated linearly between the bracketing particles of its own family (seed
 "Regular Particles (Interpolated)"). Positions advance by Heun's rule (the speeds at the start
 and at the predicted end of the step). Gaps wider than ``add_spacing`` get a particle at the
 midpoint; of two particles closer than ``merge_spacing`` whose values differ by at most
-``merge_jump`` the one whose removal changes the interpolant least is removed (seed "Particle
+``merge_jump`` the one whose removal changes the interpolant least is removed (Hwang's slide "Particle
 Management"). Where two particles of family ``k`` cross, a ``k``-shock particle is created; its
 incoming invariants are those of the nearest particles on each side, the outgoing ones and its
-speed solve the Rankine-Hugoniot relation (seed "Shock Particle (1)", the system's exact shock curves); it
+speed solve the Rankine-Hugoniot relation (Hwang's slide "Shock Particle (1)", the system's exact shock curves); it
 absorbs the family-``k`` particles that reach it and resets the invariant of any other particle
 that crosses it to the value on its new side, placing it on its broken characteristic (old speed
 up to the meeting, the speed of the new side after it). At a boundary the outgoing invariant is
-interpolated at the wall (seed "Boundary Condition") and the incoming one follows from the
+interpolated at the wall (Hwang's slide "Boundary Condition") and the incoming one follows from the
 condition; a particle is emitted at the wall when the gap to the wall exceeds ``add_spacing``,
 and a coincident pair (old and new value) when an outgoing jump (a coincident pair) has left
 through the wall during the step, placed where its characteristic has travelled since. When the

@@ -1,4 +1,4 @@
-"""Shock-shock and shock-wall interactions of the system CPM, the front-tracking way (seed "Shock
+"""Shock-shock and shock-wall interactions of the system CPM, the front-tracking way (Hwang's slide "Shock
 Particle (1)", "Boundary Condition" and "Particle Trajectory").
 
 The time step ends where two neighbouring shock particles meet (``sigma_left > sigma_right``: a

@@ -1,4 +1,4 @@
-"""Particle management and diagnostics of the system CPM (seed "Particle Management"). Mixed into
+"""Particle management and diagnostics of the system CPM (Hwang's slide "Particle Management"). Mixed into
 :class:`partflow.cpm.system_cpm.SystemCPM`."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Shock particles of the system CPM (seed slides "Shock Particle (1)" and "Removal of a particle").
+"""Shock particles of the system CPM (Hwang's slides "Shock Particle (1)" and "Removal of a particle").
 
 A ``k``-shock takes its incoming invariants from the nearest nodes on each side (particles or a
 neighbouring shock's facing state), solves the Rankine-Hugoniot relation for the outgoing ones

@@ -1,4 +1,4 @@
-"""Wall treatment of the system CPM (seed slide "Boundary Condition"). Mixed into
+"""Wall treatment of the system CPM (Hwang's slide "Boundary Condition"). Mixed into
 :class:`partflow.cpm.system_cpm.SystemCPM`."""
 
 from __future__ import annotations

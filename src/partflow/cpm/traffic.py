@@ -1,4 +1,4 @@
-"""CPM for the LWR traffic model (seed slide "Traffic flow (LWR model)"): the Burgers CPM on the
+"""CPM for the LWR traffic model (Hwang's slide "Traffic flow (LWR model)"): the Burgers CPM on the
 characteristic speed ``w = f'(rho) = u_max (1 - 2 rho/rho_max)``, mapped back to the density.
 
 With the Greenshields flux ``w`` obeys Burgers' law ``w_t + (w^2/2)_x = 0`` exactly, shocks included

@@ -1,4 +1,4 @@
-"""Waves of a Riemann problem as CPM particles (seed "Shock Particle (1)" and "Particle Trajectory").
+"""Waves of a Riemann problem as CPM particles (Hwang's slide "Shock Particle (1)" and "Particle Trajectory").
 
 A discontinuity in the invariants is split into one wave per family with the system's exact Riemann
 solver (:mod:`partflow.exact`): the middle states, and for the jump of family ``k`` between

@@ -1,4 +1,4 @@
-"""Exact solutions of Burgers' equation ``u_t + (u^2/2)_x = 0`` (seed "Burger's Equation (1)-(2)").
+"""Exact solutions of Burgers' equation ``u_t + (u^2/2)_x = 0`` (Hwang's slide "Burger's Equation (1)-(2)").
 
 Along characteristics ``x = xi + u0(xi) t`` the value ``u = u0(xi)`` is constant; a shock
 moves with the Rankine-Hugoniot speed ``sigma = (u_L + u_R)/2``.

@@ -1,4 +1,4 @@
-"""Exact simple wave of the isothermal system before it breaks (seed "Governing Equations (2)",
+"""Exact simple wave of the isothermal system before it breaks (Hwang's slide "Governing Equations (2)",
 ``lambda = 0``, and "Characteristic Analyses (3)").
 
 If ``w- = (h - v)/2`` is constant, ``w0`` say, it stays so (it is carried unchanged along the

@@ -1,5 +1,5 @@
 """Exact solutions of the LWR traffic model ``rho_t + f(rho)_x = 0``, ``f = u_max rho (1 - rho/rho_max)``
-(seed slide "Traffic flow (LWR model)"), built from the characteristics in ``rho`` and the Lax-Oleinik
+(Hwang's slide "Traffic flow (LWR model)"), built from the characteristics in ``rho`` and the Lax-Oleinik
 (Newell) formula; they share no code with the CPM, the Burgers exact solutions or the flux of
 :mod:`partflow.systems.traffic` (the flux is written out here again).
 

@@ -1,4 +1,4 @@
-"""Exact solution of frictionless linear water hammer (seed "Sudden Valve Closure", linearised).
+"""Exact solution of frictionless linear water hammer (Hwang's slide "Sudden Valve Closure", linearised).
 
 With ``|v| << 1`` and ``lambda = 0`` the seed's system becomes ``h_t + v_x = 0``,
 ``v_t + h_x = 0``: the invariants ``w+- = (h +- v)/2`` travel unchanged at speeds ``+-1``. On

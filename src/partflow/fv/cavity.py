@@ -48,7 +48,7 @@ def _extend(u: np.ndarray, v: np.ndarray, lid: float) -> tuple[np.ndarray, np.nd
 
 
 def return_flow(mesh: PressureMesh, u_face: np.ndarray) -> float:
-    """Return flow of the primary vortex through the vertical centreline (seed slide "Recirculation flow
+    """Return flow of the primary vortex through the vertical centreline (Hwang's slide "Recirculation flow
     rate"): ``Q = int max(-u(x_c, y), 0) dy``, ``u(x_c, y)`` linear in x between the x-face columns
     beside ``x_c``, the midpoint rule over the cell rows."""
     centre = 0.5 * (mesh.lower[0] + mesh.upper[0])

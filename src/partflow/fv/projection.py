@@ -1,6 +1,6 @@
 """The FV reference's own pressure projection on the staggered (MAC) mesh, written apart from MPPM's.
 
-The projection step of the incompressible equations (seed slide "Projection method"; Chorin 1968,
+The projection step of the incompressible equations (Hwang's slide "Projection method"; Chorin 1968,
 Harlow and Welch 1965), with ``rho = 1``:
 
     u^{n+1} = u* - dt G p,      D G p = (1/dt) D u*,

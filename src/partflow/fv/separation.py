@@ -1,4 +1,4 @@
-"""Separation and reattachment lengths of the FV step from the wall shear (seed slides "Backward facing
+"""Separation and reattachment lengths of the FV step from the wall shear (Hwang's slides "Backward facing
 step flow"; Armaly et al. 1983 notation: ``x1`` reattachment on the lower wall, ``x4 .. x5`` the
 separated region on the upper wall).
 

@@ -1,4 +1,4 @@
-"""Steady lid-driven cavity by Newton's method: the independent reference (seed slide "Cavity flow").
+"""Steady lid-driven cavity by Newton's method: the independent reference (Hwang's slide "Cavity flow").
 
 Second-order finite differences of the stream-function form of the steady Navier-Stokes equations,
 shared with none of the time-marching solvers (no pressure, no projection, no MPPM part):

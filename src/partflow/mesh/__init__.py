@@ -1,6 +1,6 @@
 """Neutral mesh layer shared by the methods (MPPM and FV import it; it imports no method).
 
-:mod:`cartesian`: the uniform Cartesian staggered mesh with blocked cells (seed slide "Pressure mesh"):
+:mod:`cartesian`: the uniform Cartesian staggered mesh with blocked cells (Hwang's slide "Pressure mesh"):
 cell and face coordinates, open-face masks, the fill order of blocked cells, the cell net outflow and
 the test for a corner block of blocked cells.
 :mod:`geometry`: the protocol a channel geometry with blocked cells offers a solver (the backward-facing step).

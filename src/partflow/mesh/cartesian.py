@@ -1,4 +1,4 @@
-"""The Cartesian staggered mesh that MPPM and FV share (seed slide "Pressure mesh").
+"""The Cartesian staggered mesh that MPPM and FV share (Hwang's slide "Pressure mesh").
 
 Plain geometry, no solver: pressure lives at cell centres; the normal velocities ``u_e`` and ``v_n``
 live on the cell faces (a staggered MAC layout). ``blocked`` marks solid cells (the backward-facing step needs them):
@@ -142,7 +142,7 @@ class PressureMesh:
         return np.clip(i, 0, self.nx - 1), np.clip(j, 0, self.ny - 1)
 
     def divergence(self, u_face: np.ndarray, v_face: np.ndarray) -> np.ndarray:
-        """Cell net outflow ``(u_e - u_w) dy + (v_n - v_s) dx`` (seed slide "Pressure mesh")."""
+        """Cell net outflow ``(u_e - u_w) dy + (v_n - v_s) dx`` (Hwang's slide "Pressure mesh")."""
         return (u_face[1:] - u_face[:-1]) * self.dy + (v_face[:, 1:] - v_face[:, :-1]) * self.dx
 
 

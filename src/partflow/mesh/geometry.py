@@ -1,4 +1,4 @@
-"""What a solver needs from a channel geometry with blocked cells (seed slides "Backward facing step flow").
+"""What a solver needs from a channel geometry with blocked cells (Hwang's slides "Backward facing step flow").
 
 A structural protocol: :class:`partflow.mppm.step.StepGeometry` satisfies it without importing this
 module, so the FV solver can run on the step that MPPM runs on without importing MPPM.

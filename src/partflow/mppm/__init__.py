@@ -1,4 +1,4 @@
-"""MPPM: moving particles with an embedded pressure mesh (seed slides "Projection method" to "Velocity Diffusion").
+"""MPPM: moving particles with an embedded pressure mesh (Hwang's slides "Projection method" to "Velocity Diffusion").
 
 Velocity particles move with the flow (no convection term); the Cartesian pressure mesh of
 :mod:`partflow.mesh` (shared with FV) enforces continuity by the projection method.

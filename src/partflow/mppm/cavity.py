@@ -1,4 +1,4 @@
-"""Case ``cavity``: the lid-driven unit square of the seed (slides "Lid-driven cavity", "Cavity flow").
+"""Case ``cavity``: the lid-driven unit square of the seed (Hwang's slides "Lid-driven cavity", "Cavity flow").
 
 Unit square, lid ``u = 1`` at ``y = 1``, walls at rest, ``Re = U L / nu`` (so ``nu = 1/Re``),
 ``rho = 1``, fluid at rest at ``t = 0``. The pressure mesh has ``cells x cells`` cells; fluid particles

@@ -1,6 +1,6 @@
 """Diagnostics on the staggered face field: centreline profiles, stream function, primary vortex
-and recirculation flow rate (seed slides "Lid-driven cavity": streamlines, "Recirculation flow rate",
-"Horizontal/Vertical velocity"), and the particle density in a recirculation (slides "Backward
+and recirculation flow rate (Hwang's slides "Lid-driven cavity": streamlines, "Recirculation flow rate",
+"Horizontal/Vertical velocity"), and the particle density in a recirculation (Hwang's slides "Backward
 facing step flow").
 
 The face field is the divergence-free ``(u_face, v_face)`` of a :class:`PressureMesh`

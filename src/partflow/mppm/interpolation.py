@@ -8,7 +8,7 @@
   artificial viscosity each time a particle is replaced (see :class:`partflow.mppm.Settings`).
 * :func:`face_velocities` - ``u_e*`` on x-faces, ``v_n*`` on y-faces; closed faces (box walls and
   faces of blocked cells) take the wall's velocity.
-* :func:`pressure_gradient_at` - gradient of the bilinear shape function (slide "Pressure gradient")
+* :func:`pressure_gradient_at` - gradient of the bilinear shape function (Hwang's slide "Pressure gradient")
   with a ghost layer that mirrors the pressure across walls (``dp/dn = 0``).
 """
 

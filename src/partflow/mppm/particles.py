@@ -1,6 +1,6 @@
 """Seeding and management of the MPPM velocity particles.
 
-Particles are observation points that carry velocity but no mass (seed slides "Essentials of
+Particles are observation points that carry velocity but no mass (Hwang's slides "Essentials of
 present proposition": "particle as observation point", "no particle management constraint"),
 so particles may be added and removed freely. :func:`manage_particles` keeps the cloud usable
 for the Laplacians, whose terms grow like ``1/r^2`` for close pairs:

@@ -1,4 +1,4 @@
-"""MPPM time stepping: the projection method of the seed (slides "Projection method" to
+"""MPPM time stepping: the projection method of the seed (Hwang's slides "Projection method" to
 "Pressure gradient") on moving particles with an embedded pressure mesh.
 
 One step from ``(r^n, u^n)``:

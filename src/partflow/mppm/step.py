@@ -1,4 +1,4 @@
-"""Case ``step``: the backward-facing step of Armaly et al. (1983) (seed slides "Backward facing step flow").
+"""Case ``step``: the backward-facing step of Armaly et al. (1983) (Hwang's slides "Backward facing step flow").
 
 Geometry (lengths in units of the inlet-channel height ``h = 1``): an inlet channel
 ``-L_u < x < 0``, ``S < y < H`` upstream of the step, the expanded channel ``0 < x < L_d``,

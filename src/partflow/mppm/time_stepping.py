@@ -2,7 +2,7 @@
 
 * Convection (particles move, so the limit is on the displacement per step):
   ``dt <= cfl * h_p / max|u|`` with ``h_p`` the nominal particle spacing.
-* Explicit diffusion ``u* = u + dt nu L u`` (seed slide "Projection method", step 1): with
+* Explicit diffusion ``u* = u + dt nu L u`` (Hwang's slide "Projection method", step 1): with
   Gershgorin discs, ``dt <= 2 / (nu max_i (|L_ii| + sum_{j != i} |L_ij|))``. For PS the fluid
   block of ``L`` is a positive diagonal times a symmetric negative semi-definite matrix, so its
   eigenvalues are real and non-positive and the bound guarantees stability. For SD the matrix is
@@ -33,7 +33,7 @@ def convective_time_step(spacing: float, speed: float, cfl: float) -> float:
 def explicit_diffusion_limit(laplacian: sp.spmatrix | PaddedLaplacian, viscosity: float,
                              rows: int | None = None) -> float:
     """Gershgorin bound ``2 / (nu max_i (|L_ii| + sum_{j != i} |L_ij|))`` for explicit diffusion
-    (seed slide "Projection method", step 1), over the first ``rows`` rows (default: all), e.g.
+    (Hwang's slide "Projection method", step 1), over the first ``rows`` rows (default: all), e.g.
     the fluid rows of a fluid + wall Laplacian (a scipy.sparse matrix or the solver's
     :class:`~partflow.operators.PaddedLaplacian`)."""
     nu = check_real("viscosity", viscosity, low=0.0, low_open=True)

@@ -1,7 +1,7 @@
 """Particle operators built once per configuration as ``scipy.sparse`` matrices.
 
 ``build_operators`` assembles the particle-smoothing (PS) or smoothing-difference (SD)
-gradient and Laplacian of a particle cloud (seed slides "Velocity Diffusion" and
+gradient and Laplacian of a particle cloud (Hwang's slides "Velocity Diffusion" and
 "Smoothing difference"). Applying an operator to a field is then one sparse mat-vec.
 """
 
@@ -166,10 +166,10 @@ def build_operators(positions: np.ndarray, r_e: float, *, method: str, box: Box,
                     min_separation: float = MIN_SEPARATION) -> ParticleOperators:
     """Assemble the PS or SD gradient and Laplacian of the cloud ``positions`` (shape ``(n, d)``).
 
-    PS (seed slide "Velocity Diffusion", with 2d in place of the slide's 4 = 2d for d = 2):
+    PS (Hwang's slide "Velocity Diffusion", with 2d in place of the slide's 4 = 2d for d = 2):
     ``lap_i = 2d/sum(w) sum_j (phi_j - phi_i) w_ij / r_ij^2``,
     ``grad_i = d/sum(w) sum_j (phi_j - phi_i)(r_j - r_i) w_ij / r_ij^2``.
-    SD (slides "Smoothing difference"): per particle the 2x2 (1-D) or 5x5 (2-D) system
+    SD (Hwang's slides "Smoothing difference"): per particle the 2x2 (1-D) or 5x5 (2-D) system
     ``C q = b`` for ``q = (phi_x, phi_y, phi_xx, phi_xy, phi_yy)``.
 
     The cloud must resolve ``r_e`` particle by particle (at least ``d`` neighbours within ``r_e``),

@@ -1,4 +1,4 @@
-"""The kernel weight of the seed (slide "Velocity Diffusion")."""
+"""The kernel weight of the seed (Hwang's slide "Velocity Diffusion")."""
 
 from __future__ import annotations
 

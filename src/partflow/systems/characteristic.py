@@ -253,7 +253,7 @@ class LinearAcousticSystem(WaterHammerSystem):
     def boundary_state(self, h_inside: float, v_inside: float, *, at_left: bool, head: float | None = None,
                        velocity: float | None = None) -> tuple[float, float]:
         """The leaving invariant is kept (``w-`` at the left end, ``w+`` at the right end) and the
-        entering one follows from ``h = w+ + w-`` or ``v = w+ - w-`` (seed "Boundary Condition")."""
+        entering one follows from ``h = w+ + w-`` or ``v = w+ - w-`` (Hwang's slide "Boundary Condition")."""
         if (head is None) == (velocity is None):
             raise InvalidArgumentError("give exactly one of head and velocity")
         w_out = 0.5 * (check_real("h_inside", h_inside) + (-1.0 if at_left else 1.0) * check_real("v_inside", v_inside))
@@ -267,7 +267,7 @@ class LinearAcousticSystem(WaterHammerSystem):
 
 def rankine_hugoniot_residual(system: CharacteristicSystem, w_left: np.ndarray, w_right: np.ndarray,
                               sigma: float) -> np.ndarray:
-    """``sigma (U_L - U_R) - (F(U_L) - F(U_R))`` (seed "Shock Particle (1)")."""
+    """``sigma (U_L - U_R) - (F(U_L) - F(U_R))`` (Hwang's slide "Shock Particle (1)")."""
     ul = system.conservative(*system.primitive(w_left))
     ur = system.conservative(*system.primitive(w_right))
     return sigma * (ul - ur) - (system.flux(ul) - system.flux(ur))

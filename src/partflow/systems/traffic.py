@@ -1,4 +1,4 @@
-"""The LWR traffic model with the Greenshields flux (seed slide "Traffic flow (LWR model)").
+"""The LWR traffic model with the Greenshields flux (Hwang's slide "Traffic flow (LWR model)").
 
 Lighthill-Whitham-Richards: the density ``rho(x, t)`` of vehicles obeys
 

@@ -1,5 +1,5 @@
 """Prescribed-velocity particle transport: a scalar carried along exact paths of a divergence-free field,
-the paths integrated by an explicit Runge-Kutta strategy (seed slides "Pure convection"). A neutral layer:
+the paths integrated by an explicit Runge-Kutta strategy (Hwang's slides "Pure convection"). A neutral layer:
 it imports no method (mppm, cpm, fv); the finite-volume advection that it is compared with shares only the
 velocity fields of :mod:`partflow.transport.fields`."""
 

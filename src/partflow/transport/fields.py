@@ -1,4 +1,4 @@
-"""Prescribed divergence-free velocity fields ``u(x, y)`` (seed slide "Pure convection").
+"""Prescribed divergence-free velocity fields ``u(x, y)`` (Hwang's slide "Pure convection").
 
 Each field is a :class:`VelocityField`: a kind and its parameters, evaluated by one numba formula
 (:func:`partflow.transport.impl.paths.velocity`) for the particle paths and, on arrays, for any other

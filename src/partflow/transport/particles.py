@@ -1,4 +1,4 @@
-"""Particles that carry a scalar along the exact paths of a prescribed velocity field (seed slides
+"""Particles that carry a scalar along the exact paths of a prescribed velocity field (Hwang's slides
 "Pure convection"; "Lagrangean treatment on convection term" of "Merits of particle method").
 
 A particle's value never changes: ``D phi / Dt = 0`` holds along ``dx/dt = u(x)``, so the only error

@@ -276,7 +276,7 @@ def _setup(starts, ends, indices, data, nf, values, a, y):
 
 @nb.njit(cache=True)
 def implicit_diffusion(starts, ends, indices, data, nf, values, a, rtol, maxiter, out):
-    """Semi-implicit intermediate step (seed slide "Projection method", step 1, with ``a = dt nu``):
+    """Semi-implicit intermediate step (Hwang's slide "Projection method", step 1, with ``a = dt nu``):
     solve ``(I - a L_ff) u* = u + a L_fw u_w`` for both components (``out`` holds the initial
     guess u and receives u*) by BiCGSTAB to the relative residual ``rtol``.
 

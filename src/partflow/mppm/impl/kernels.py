@@ -1,7 +1,7 @@
 """Numba kernels of MPPM: particle-to-point interpolation, the projection's face correction and the
 bilinear pressure gradient.
 
-Interpolation (seed slide "Pressure equation", facial velocity interpolation):
+Interpolation (Hwang's slide "Pressure equation", facial velocity interpolation):
 
     f(x) = sum_p f_p w(|x_p - x|, r_e) / sum_p w(|x_p - x|, r_e),   w(r, r_e) = r_e/r - 1 (r < r_e).
 
@@ -300,7 +300,7 @@ def fill_blocked_cells(values, targets, sources):
 
 @nb.njit(cache=True, parallel=True)
 def bilinear_gradient(points, padded, lower, dx, dy, out):
-    """Gradient of the bilinear shape function (seed slide "Pressure gradient") at ``points``.
+    """Gradient of the bilinear shape function (Hwang's slide "Pressure gradient") at ``points``.
 
     ``padded`` is the cell-centred pressure with one ghost layer, centre of ``padded[i, j]`` at
     ``lower + ((i - 0.5) dx, (j - 0.5) dy)``. With xi, eta the local coordinates of the point in the
@@ -326,7 +326,7 @@ def bilinear_gradient(points, padded, lower, dx, dy, out):
 
 @nb.njit(cache=True, parallel=True)
 def corrected_face_velocities(u_face, v_face, pressure, open_x, open_y, factor, dx, dy, u_out, v_out):
-    """The projection's face correction (seed slide "Pressure equation") into ``u_out``, ``v_out``:
+    """The projection's face correction (Hwang's slide "Pressure equation") into ``u_out``, ``v_out``:
     ``u_e = u_e* - factor (p_E - p_P)/dx`` on the open x-faces, ``v_n = v_n* - factor (p_N - p_P)/dy``
     on the open y-faces (``factor = dt/rho``), every other face copied (the outer box faces are
     closed: they have one cell only)."""

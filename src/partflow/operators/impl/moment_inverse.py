@@ -1,4 +1,4 @@
-"""Inverse and 1-norm condition number of the small SD moment matrices (seed slides "Smoothing
+"""Inverse and 1-norm condition number of the small SD moment matrices (Hwang's slides "Smoothing
 difference"): pivoted Gauss-Jordan for any size, and for the 5 x 5 matrix of 2-D the closed-form
 Schur-complement inverse where it is as accurate (:data:`GRADIENT_BLOCK_LIMIT`,
 :data:`BLOCK_CONDITION_LIMIT`), which takes a fraction of the time.

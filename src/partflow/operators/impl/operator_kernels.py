@@ -109,7 +109,7 @@ def _ps_weights(buf_x, buf_y, count, inv_r_e2, weights, coef):
 @nb.njit(parallel=True, **VECTOR)
 def particle_smoothing_kernel(positions, r_e, cells, op_indptr, op_indices, want_laplacian, want_gradient,
                               laplacian, gradient, status, blocks, width, lengths, used):
-    """PS rows (seed slide "Velocity Diffusion"), w = r_e/r - 1 for 0 < r < r_e:
+    """PS rows (Hwang's slide "Velocity Diffusion"), w = r_e/r - 1 for 0 < r < r_e:
 
     lap_i = 2d / sum_j w_ij * sum_j (phi_j - phi_i) w_ij / r_ij^2
     grad_i = d / sum_j w_ij * sum_j (phi_j - phi_i) (r_j - r_i) w_ij / r_ij^2
@@ -180,7 +180,7 @@ def _sd_tests(buf_x, buf_y, count, inv_r_e, tests):
 
 @nb.njit(**REDUCE)
 def _sd_moments(buf_x, buf_y, count, inv_r_e, tests):
-    """The 16 weighted moments S[g](a, b) = sum_k g x^a y^b of one neighbourhood (seed slides
+    """The 16 weighted moments S[g](a, b) = sum_k g x^a y^b of one neighbourhood (Hwang's slides
     "Smoothing difference") from its test vectors: g2 {xx, xy, yy, xxx, xxy, xyy, yyy} and
     g4 {xxx, xxy, xyy, yyy, xxxx, xxxy, xxyy, xyyy, yyyy}."""
     a_xx = a_xy = a_yy = a_xxx = a_xxy = a_xyy = a_yyy = 0.0
@@ -251,7 +251,7 @@ def _emit_sd_row(data, base, count, coef, tests, scale):
 @nb.njit(parallel=True, **VECTOR)
 def smoothing_difference_kernel(positions, r_e, cells, op_indptr, op_indices, want_laplacian, want_gradient,
                                 max_condition, laplacian, gradient, condition, status, blocks, width, lengths, used):
-    """SD rows: per particle solve C q = b (seed slides "Smoothing difference").
+    """SD rows: per particle solve C q = b (Hwang's slides "Smoothing difference").
 
     C = sum_j t_j m_j^T and b = sum_j t_j (phi_j - phi_i), with the test vector
     t = (x g2, y g2, x^2 g4, xy g4, y^2 g4) and the Taylor moment m = (x, y, x^2/2, xy, y^2/2)

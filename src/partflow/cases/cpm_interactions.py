@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from partflow.cases.cpm_scalar import CaseResult
+from partflow.cases.cpm_systems import SystemSetup, run_system_case
+from partflow.cases.cpm_water_hammer import reservoir_ghost, valve_ghost
 from partflow.cpm.boundaries import Boundary, closed_end, constant_head
-from partflow.cpm.cases import CaseResult
-from partflow.cpm.system_cases import SystemSetup, run_system_case
-from partflow.cpm.water_hammer_cases import reservoir_ghost, valve_ghost
 from partflow.exact.interactions import ShockInteraction, shock_collision, shock_reflection
 from partflow.exact.isothermal import isothermal_shock_partner
 from partflow.systems.characteristic import IsothermalSystem
@@ -85,7 +85,7 @@ def _piecewise(states: tuple[tuple[float, float], ...], jumps: tuple[float, ...]
 
 def run_interaction(name: str, method: str, size: int, *, samples: int = 20_000, record: int = 0) -> CaseResult:
     """Run interaction case ``name`` with CPM (``size`` particles per family, initial jumps split exactly,
-    :func:`~partflow.cpm.cases.run_system_case`) or UD / Van Leer (``size`` cells). ``extra`` of a CPM
+    :func:`~partflow.cases.cpm_scalar.run_system_case`) or UD / Van Leer (``size`` cells). ``extra`` of a CPM
     run: ``event_time_error`` and ``event_position_error`` (the first collision or reflection against the
     exact one), ``state_error`` (max over shock particles of ``|h - h_e| + |v - v_e|`` of both sides against
     the exact states there) and ``speed_error`` (max ``|sigma - sigma_e|`` of the outgoing shocks)."""

@@ -1,8 +1,8 @@
 """The seed's scalar CPM test cases, each runnable by CPM, UD and Van Leer against its exact solution,
 and what all case modules share (:class:`CaseResult`, :func:`sweep`, :func:`shock_position_error`).
 
-The 2x2 cases are in :mod:`partflow.cpm.system_cases` (shock tubes), :mod:`partflow.cpm.water_hammer_cases`
-and :mod:`partflow.cpm.interaction_cases`. Used by the verification studies, the benchmarks and the CLI.
+The 2x2 cases are in :mod:`partflow.cases.cpm_systems` (shock tubes), :mod:`partflow.cases.cpm_water_hammer`
+and :mod:`partflow.cases.cpm_interactions`. Used by the verification studies, the benchmarks and the CLI.
 Every runner returns a :class:`CaseResult` with the error in the L1 norm: for CPM the
 interpolant integrated piecewise between the break points of both solutions
 (:func:`~partflow.cpm.norms.piecewise_l1`; ``samples`` midpoints are kept for the plots), for the finite-volume

@@ -1,4 +1,8 @@
-"""The case registry: each MPPM case, its parameters and settings, read by the command line.
+"""The case layer, above the methods: the registry of the MPPM cases (this module) and the 1-D cases
+that run the CPM beside the finite-volume baselines (``partflow.cases.cpm_*``: scalar laws, shock tubes,
+smooth systems, water hammer, shock interactions, LWR traffic and its junctions, and their figures).
+
+The registry: each MPPM case, its parameters and settings, read by the command line.
 
 A :class:`CaseSpec` names a case (``cavity``, ``step``), the frozen-by-validation dataclass of its
 physical parameters, the MPPM :class:`~partflow.mppm.solver.Settings`, and the user-facing

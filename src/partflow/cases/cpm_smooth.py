@@ -14,8 +14,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from partflow.cpm.cases import CaseResult
-from partflow.cpm.system_cases import SystemSetup, run_system_case
+from partflow.cases.cpm_scalar import CaseResult
+from partflow.cases.cpm_systems import SystemSetup, run_system_case
 from partflow.exact.simple_wave import hump, hump_breaking_time, isothermal_simple_wave
 from partflow.fv.hyperbolic1d import SystemFVLaw, solve_fv
 from partflow.systems.characteristic import IsothermalSystem
@@ -52,7 +52,7 @@ def hump_reference(cells: int, t_end: float) -> Callable[[np.ndarray, float], tu
 
 def run_hump(method: str, size: int, *, t_end: float, reference: Callable | None = None, record: int = 0,
              samples: int = 20_000) -> CaseResult:
-    """The hump with CPM (``size`` particles per family, :func:`~partflow.cpm.system_cases.run_system_case`)
+    """The hump with CPM (``size`` particles per family, :func:`~partflow.cases.cpm_systems.run_system_case`)
     or UD / Van Leer (``size`` cells) to ``t_end``, against the exact simple wave before breaking or
     ``reference`` (``(x, t) -> (h, v)``, e.g. :func:`hump_reference`) after it."""
     t_end = check_real("t_end", t_end, low=0.0, low_open=True, high=HUMP_LAST_TIME)

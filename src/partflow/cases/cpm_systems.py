@@ -1,8 +1,8 @@
 """2x2 cases on ``[0, 1]`` for CPM, UD and Van Leer: the common runner and the seed's shock tubes.
 
 :func:`run_system_case` runs any :class:`SystemSetup` (initial data, exact solution, boundary
-conditions); the shock tubes of seed "Shock Tube Problem (1)-(3)" and their ramp-started variants
-are built on it here, the shock interactions in :mod:`partflow.cpm.interaction_cases`.
+conditions); the shock tubes of Hwang's slide "Shock Tube Problem (1)-(3)" and their ramp-started variants
+are built on it here, the shock interactions in :mod:`partflow.cases.cpm_interactions`.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from partflow.cases.cpm_scalar import METHODS, CaseResult, fv_shock_positions, shock_position_error
 from partflow.cpm.boundaries import Boundary
-from partflow.cpm.cases import METHODS, CaseResult, fv_shock_positions, shock_position_error
 from partflow.cpm.norms import piecewise_l1
 from partflow.cpm.system_cpm import SystemCPM, SystemTrajectory
 from partflow.errors import PartflowError, SimulationBlowUpError

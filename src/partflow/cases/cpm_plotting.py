@@ -1,4 +1,4 @@
-"""Figures of the CPM cases: profiles, x-t particle trajectories (seed "Particle Trajectory"),
+"""Figures of the CPM cases: profiles, x-t particle trajectories (Hwang's slide "Particle Trajectory"),
 error-versus-size curves and valve head histories. Matplotlib with the Agg backend."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from partflow.cpm.cases import CaseResult  # noqa: E402
+from partflow.cases.cpm_scalar import CaseResult  # noqa: E402
 from partflow.cpm.scalar import Trajectory  # noqa: E402
 from partflow.cpm.system_cpm import SystemTrajectory  # noqa: E402
 from partflow.plotting import add_order_lines, legend, legend_labels, order_anchors, save, tidy_log_axes  # noqa: E402

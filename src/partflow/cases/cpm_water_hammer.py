@@ -1,7 +1,7 @@
 """The seed's water-hammer cases (valve closure, start-up, periodic forcing) for CPM, UD and Van Leer.
 
-Used by the verification studies, the tests and the CLI; see :mod:`partflow.cpm.cases` for the
-common :class:`~partflow.cpm.cases.CaseResult`.
+Used by the verification studies, the tests and the CLI; see :mod:`partflow.cases.cpm_scalar` for the
+common :class:`~partflow.cases.cpm_scalar.CaseResult`.
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from collections.abc import Callable
 import numpy as np
 import pandas as pd
 
+from partflow.cases.cpm_scalar import METHODS, CaseResult
+from partflow.cases.cpm_systems import shock_diagnostics
 from partflow.cpm.boundaries import HeadBoundary, constant_head, periodic_head, valve_closure
-from partflow.cpm.cases import METHODS, CaseResult
-from partflow.cpm.system_cases import shock_diagnostics
 from partflow.cpm.system_cpm import SystemCPM, SystemTrajectory
 from partflow.errors import InvalidArgumentError
 from partflow.exact.water_hammer import forced_response, linear_water_hammer

@@ -1,4 +1,4 @@
-"""The LWR traffic cases (seed slide "Traffic flow (LWR model)"), each runnable by CPM (the Burgers CPM on
+"""The LWR traffic cases (Hwang's slide "Traffic flow (LWR model)"), each runnable by CPM (the Burgers CPM on
 ``w = f'(rho)``, :mod:`partflow.cpm.traffic`), UD and Van Leer (Godunov's flux, :mod:`partflow.fv.traffic`)
 against the exact solutions of :mod:`partflow.exact.traffic`; Greenshields flux with ``u_max = rho_max = 1``.
 
@@ -10,7 +10,7 @@ against the exact solutions of :mod:`partflow.exact.traffic`; Greenshields flux 
 * ``red``: green to red, ``rho_0 = 0.3`` entering at ``x = -2``, the jam ``rho_max`` beyond the light at 0
   (entering at ``x = 1`` with zero flux), ``t_end = 2``: the shock at ``-0.3 t``.
 
-The L1 error is measured as in :mod:`partflow.cpm.cases` (CPM: the interpolant integrated piecewise between the
+The L1 error is measured as in :mod:`partflow.cases.cpm_scalar` (CPM: the interpolant integrated piecewise between the
 break points of both solutions; FV: ``sum_i |rho_i - rho(x_i)| dx``).
 """
 
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from partflow.cpm.cases import METHODS, CaseResult, fv_shock_positions
+from partflow.cases.cpm_scalar import METHODS, CaseResult, fv_shock_positions
 from partflow.cpm.norms import piecewise_l1
 from partflow.cpm.scalar import Trajectory
 from partflow.cpm.traffic import TrafficCPM
