@@ -217,7 +217,7 @@ class LinearAcousticSystem(WaterHammerSystem):
     travels as a coincident particle pair and never forms a shock particle."""
 
     name = "linear-acoustic"
-    #: the model holds for |v| << 1 (velocities in units of the wave speed); the bound only keeps
+    #: the model holds for ``|v| << 1`` (velocities in units of the wave speed); the bound only keeps
     #: products of two states (the schemes' squares) finite
     state_limit = 1e150
     linearly_degenerate = frozenset({0, 1})
