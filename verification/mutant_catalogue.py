@@ -88,6 +88,11 @@ CATALOGUE: tuple[Mutant, ...] = (
            "self.flux(np.maximum(rho_right, rho_c))", "self.flux(np.minimum(rho_right, rho_c))",
            "LWR Godunov flux: the supply of a congested cell is the capacity (traffic runs through a red light)",
            ("cpm_traffic",)),
+    Mutant("rotation_clockwise", "src/partflow/transport/impl/paths.py",
+           "return -params[2] * (y - params[1]), params[2] * (x - params[0])",
+           "return params[2] * (y - params[1]), -params[2] * (x - params[0])",
+           "pure convection: the solid-body rotation turns the wrong way (a whole turn cannot tell)",
+           ("convection",)),
     Mutant("fv_outlet_weight", "src/partflow/fv/projection.py",
            "np.where(outlet_x, OUTLET_WEIGHT, 1.0)", "np.where(outlet_x, 1.0, 1.0)",
            "FV projection: the pressure outlet's half-cell distance forgotten (weight 1 instead of 2 on outlet "

@@ -71,8 +71,9 @@ RATIO_WHY = ("the particles carry the value exactly, so their only error is the 
              "(reconstruction and limiter) error, which no time step removes; 'clearly larger' is taken as one "
              "order of magnitude")
 BOOKKEEPING_WHY = ("bookkeeping, not accuracy: a particle's value is never changed, so after any removal of exits "
-                   "and joining of inlet rows each value must still equal the initial or inlet value at the "
-                   "particle's own recorded start point (a mix-up of particles gives O(1))")
+                   "each value must still equal the initial or inlet value at the particle's own recorded start "
+                   "point (a mix-up of particles gives O(1)); the study's runs seed their particles once, so "
+                   "joining inlet rows is covered by the unit tests only")
 #: Particles per cell side of the same-mesh rotation runs and per inlet face of the Smith-Hutton runs.
 PER_SIDE = 2
 COMPARISON_INTEGRATOR = "heun"
@@ -96,8 +97,12 @@ def _order(frame: pd.DataFrame, name: str, column: str) -> float:
 
 
 def _order_check(label: str, order: float, expected: int, why: str) -> Check:
-    return Check(STUDY, label, order, (1 - ORDER_ALLOWANCE) * expected, (1 + ORDER_ALLOWANCE) * expected,
-                 f"{why}; {ORDER_ALLOWANCE:.0%} allowance for a three-level fit, excluding the neighbouring orders")
+    """``expected`` within the project's 20 % allowance, narrowed to half an order where that would reach a
+    neighbouring order (from order 3 on), so that the band always excludes both neighbours."""
+    half_width = min(ORDER_ALLOWANCE * expected, 0.5)
+    return Check(STUDY, label, order, expected - half_width, expected + half_width,
+                 f"{why}; {ORDER_ALLOWANCE:.0%} allowance for a three-level fit (at most half an order), excluding "
+                 "the neighbouring orders")
 
 
 @register(STUDY, report="axisymmetric")
@@ -109,7 +114,7 @@ def convection(ctx: StudyContext) -> StudyResult:
     on_disk = slotted_disk(orbit_x, orbit_y) > 0.0
     orbit_x, orbit_y = orbit_x[on_disk], orbit_y[on_disk]
     turns = path_sweep(lambda name, n: rotation_turn(name, int(n), orbit_x, orbit_y), rotation_steps,
-                       ("position error", "exits"))
+                       ("position error", "quarter-turn error", "exits"))
     turns.insert(1, "steps per turn", turns["dt"].astype(int))
     turns["dt"] = 1.0 / turns["dt"]
     inlet_count = 128 if ctx.full else 64
@@ -121,6 +126,10 @@ def convection(ctx: StudyContext) -> StudyResult:
         checks.append(_order_check(f"rotation: order of the position error after one turn, {name}",
                                    _order(turns, name, "position error"), p,
                                    f"{name} is of order {p}: the phase error of a turn is O(dt^{p})"))
+        checks.append(_order_check(f"rotation: order of the position error after a quarter turn against the exact "
+                                   f"rotation, {name}", _order(turns, name, "quarter-turn error"), p,
+                                   f"{name} is of order {p}; a quarter turn, unlike a whole one, tells a field that "
+                                   "turns at the wrong rate or the wrong way (its error would not converge)"))
         checks.append(_order_check(f"Smith-Hutton: order of the exit-time error, {name}",
                                    _order(smith, name, "time error"), p,
                                    f"{name} is of order {p}: the along-path error (exit time against K(x0^2))"))
@@ -157,11 +166,12 @@ def convection(ctx: StudyContext) -> StudyResult:
                                mesh_order(bump, "Fromm L1"), 2, "the scheme without its limiter is linear and "
                                "second order in space and in time (SSP-RK2, dt ~ h at a fixed Courant number)"))
     checks.append(Check(STUDY, "Smith-Hutton: MUSCL (van Leer) order of the outlet L1 error in h",
-                        mesh_order(sh, "FV outlet L1"), (1 - ORDER_ALLOWANCE) * 2, (1 + ORDER_ALLOWANCE) * 3,
-                        "at least the formal order 2 (the profile is monotone, so the limiter clips no extremum), "
-                        "at most 3: the leading dispersive O(h^2) error is odd under the mirror R(x, y) = (-x, y) "
-                        "and cancels at the outlet as the particles' cross-stream error does, leaving the "
-                        f"dissipative O(h^3); {ORDER_ALLOWANCE:.0%} allowance on both ends"))
+                        mesh_order(sh, "FV outlet L1"), (1 - ORDER_ALLOWANCE) * 2, np.inf,
+                        "at least the formal order 2, less the 20 % allowance (the profile is monotone, so the "
+                        "limiter clips no extremum); no upper bound: the outlet error is the outflow face's "
+                        "reconstruction, O(h^2), plus the error carried along the paths, whose O(h^2) part cancels "
+                        "under the mirror R(x, y) = (-x, y), so the fit over these meshes lies between 2 and 3 "
+                        "before the face term takes over"))
     checks.append(Check(STUDY, "smooth bump: MUSCL (van Leer) order of the L1 error after one turn",
                         mesh_order(bump, "FV L1"), -np.inf, np.inf, "second order away from the extremum, where the "
                         "limiter clips the slope each step (TVD schemes are first order there in the max norm), so "
@@ -177,7 +187,9 @@ def convection(ctx: StudyContext) -> StudyResult:
         Check(STUDY, f"smooth bump: particle / MUSCL field L1 after one turn, {int(finest_bump.N)}^2, same dt",
               float(finest_bump["particle L1"] / finest_bump["FV L1"]), *RATIO_BAND, RATIO_WHY),
         Check(STUDY, f"slotted disk: particle / MUSCL field L1 after one turn, {int(finest_rot.N)}^2, same dt",
-              float(finest_rot["particle L1"] / finest_rot["FV L1"]), *RATIO_BAND, RATIO_WHY),
+              float(finest_rot["particle L1"] / finest_rot["FV L1"]), -np.inf, np.inf,
+              "printed, not judged: the particles' path errors never carry one across the disk's edge, so their "
+              "error is 0 at every mesh and the ratio cannot fail", kind="observation"),
     ]
     steady = float(sh["FV outlet L1 change, last 20 % of t"].max())
     checks.append(Check(STUDY, "Smith-Hutton: MUSCL outlet L1 relative change over the last 20 % of the run",

@@ -11,6 +11,7 @@ from scipy.special import ellipk
 
 from partflow.exact.convection import (
     cell_averages,
+    rotated,
     slotted_disk,
     smith_hutton_exit,
     smith_hutton_field,
@@ -59,7 +60,14 @@ def rotation_turn(integrator: str, steps: int, x: np.ndarray, y: np.ndarray, ini
     transport = ParticleTransport(solid_body_rotation(), UNIT_SQUARE, integrator, 1.0 / steps)
     cloud, exits = transport.advance(Cloud.at(x, y, initial), steps)
     error = np.hypot(cloud.x - cloud.x_start, cloud.y - cloud.y_start)
-    return {"position error": float(error.max()) if error.size else float("nan"), "exits": len(exits.cloud),
+    # a whole turn cannot tell a field that turns twice as fast, or the other way, from the right one:
+    # the same particles after a quarter of the steps, against the exact rotation by that angle
+    quarter = steps // 4
+    part, _ = transport.advance(Cloud.at(x, y, initial), quarter)
+    exact_x, exact_y = rotated(part.x_start, part.y_start, 2.0 * np.pi * quarter / steps)
+    partial = np.hypot(part.x - exact_x, part.y - exact_y)
+    return {"position error": float(error.max()) if error.size else float("nan"),
+            "quarter-turn error": float(partial.max()) if partial.size else float("nan"), "exits": len(exits.cloud),
             "bookkeeping": _bookkeeping(cloud, exits, initial), "cloud": cloud}
 
 
