@@ -11,6 +11,8 @@ import argparse
 import sys
 from typing import NoReturn
 
+from partflow.thread_settings import OPTIONS as GLOBAL_OPTIONS
+
 ERROR_PREFIX = "partflow: error:"
 
 
@@ -25,4 +27,8 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         self.print_usage(sys.stderr)
+        if message.startswith("unrecognized arguments") and any(
+                option in message.split() for option in GLOBAL_OPTIONS):
+            message += (f"; {' and '.join(GLOBAL_OPTIONS)} are global options: give them before the command "
+                        "(partflow --threads N run ...)")
         self.exit(2, f"{ERROR_PREFIX} {message}\n")

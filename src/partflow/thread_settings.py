@@ -115,8 +115,11 @@ def resolve(options: Mapping[str, str], environ: Mapping[str, str], cores: int |
     elif environ.get(THREADS_VARIABLE, "").strip():
         text = environ[THREADS_VARIABLE]
         threads, threads_from = parse_threads(f"{THREADS_VARIABLE}=", text, cores), THREADS_VARIABLE
-    elif environ.get("NUMBA_NUM_THREADS", "").strip().isdigit() and int(environ["NUMBA_NUM_THREADS"]) > 0:
-        threads, threads_from = int(environ["NUMBA_NUM_THREADS"]), "NUMBA_NUM_THREADS"
+    elif environ.get("NUMBA_NUM_THREADS", "").strip():
+        # numba's own variable obeys the same range as ours: oversubscribing the cores is what the
+        # default avoids, and a run must not quietly take more threads than --threads would allow
+        text = environ["NUMBA_NUM_THREADS"]
+        threads, threads_from = parse_threads("NUMBA_NUM_THREADS=", text, cores), "NUMBA_NUM_THREADS"
     else:
         threads, threads_from = default_threads(cores), "default"
     if "--wait-policy" in options:

@@ -154,3 +154,18 @@ def test_partflow_threads_and_the_libgomp_policy_reach_a_fresh_process(tmp_path)
     assert "PROBE 1 1 omp" in done.stdout
     spin = [line for line in done.stderr.splitlines() if "GOMP_SPINCOUNT" in line]
     assert spin and "'0'" not in spin[0], spin  # libgomp's default: spin a while before sleeping
+
+
+def test_numbas_own_variable_obeys_the_same_range():
+    with pytest.raises(InvalidArgumentError, match=r"NUMBA_NUM_THREADS=8: more threads than the 2 usable cores"):
+        resolve({}, {"NUMBA_NUM_THREADS": "8"}, cores=2)
+    with pytest.raises(InvalidArgumentError, match=r"NUMBA_NUM_THREADS=x: not a whole number"):
+        resolve({}, {"NUMBA_NUM_THREADS": "x"}, cores=2)
+
+
+def test_a_global_option_after_the_command_says_where_it_goes(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["run", "cavity", "--threads", "1", "--out", "unused"])
+    assert stop.value.code == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert last.startswith(f"{ERROR_PREFIX} unrecognized arguments: --threads 1;") and "before the command" in last
