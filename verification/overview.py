@@ -46,6 +46,17 @@ def order_rows(summaries: list[dict]) -> list[OrderRow]:
     return rows
 
 
+#: The check the harness gives a study that raised or whose stored runs are stale (verification.runner).
+NOT_RUN_CHECKS = ("study ran to completion", "stored runs current (STALE)")
+
+
+def crashed_studies(summaries: list[dict]) -> list[str]:
+    """The studies of ``summaries`` that did not run to the end (their only check is a failed
+    :data:`NOT_RUN_CHECKS`): the figure cannot show their orders."""
+    return [summary["name"] for summary in summaries
+            if any(c["name"] in NOT_RUN_CHECKS and not c["passed"] for c in summary["checks"])]
+
+
 def _short(text: str, width: int = 64) -> str:
     return text if len(text) <= width else text[: width - 3] + "..."
 
@@ -81,7 +92,7 @@ def plot_orders(rows: list[OrderRow], path: Path) -> Path:
     ax.set_xlabel("order of convergence, observed (dot) in its band [low, high] (grey) (-)")
     ax.set_ylabel("order check")
     passed = sum(r.passed for r in rows)
-    ax.set_title(f"Observed against expected order: {passed} of {len(rows)} order checks passed "
+    ax.set_title(f"Observed against expected order\n{passed} of {len(rows)} order checks passed "
                  f"(green passed, red failed)")
     ax.grid(axis="x", alpha=0.3)
     return save(fig, path)
@@ -100,4 +111,8 @@ def overview(out: Path, summaries: list[dict]) -> str:
     text = (f"Every order check of these sections ({len(rows)}, from {len({r.study for r in rows})} studies): the "
             f"observed order against its band; {len(rows) - len(failed)} passed, {len(failed)} failed"
             + (" (" + "; ".join(f"{r.study}: {r.name}" for r in failed) + ")" if failed else "") + ".")
+    crashed = crashed_studies(summaries)
+    if crashed:
+        text += (f" **{len(crashed)} studies have no orders in the figure because they did not run to the end** "
+                 f"({', '.join(crashed)}): their orders are not known, not passed.")
     return f"{text}\n\n![observed against expected order](figures/{FIGURE})"

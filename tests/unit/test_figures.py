@@ -239,6 +239,15 @@ def test_index_opens_with_the_overview_of_the_run(tmp_path):
     assert Path(tmp_path / "figures" / FIGURE).is_file()
 
 
+def test_overview_names_the_studies_that_did_not_run_to_the_end(tmp_path, saved):
+    from partflow.verification.overview import crashed_studies, overview
+
+    crashed = _summary("step_mppm", [("study ran to completion", 0.0, 1.0, 1.0, False, "check")])
+    assert crashed_studies([*SUMMARIES, crashed]) == ["step_mppm"]
+    text = overview(tmp_path, [*SUMMARIES, crashed])
+    assert "did not run to the end** (step_mppm)" in text and "not known, not passed" in text
+
+
 def test_step_field_figure_is_in_step_heights_with_particles_coloured_by_speed(tmp_path, saved):
     from types import SimpleNamespace
 
