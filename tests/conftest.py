@@ -1,12 +1,19 @@
-"""Shared test settings (hypothesis profile with no deadline: numba kernels compile on first call) and the
-resume-equals-uninterrupted check of the MPPM cases."""
+"""Shared test settings (hypothesis profiles with no deadline: numba kernels compile on first call) and the
+resume-equals-uninterrupted check of the MPPM cases.
+
+The default profile is derandomized: every run of the suite (CI included) draws the same examples, so a
+verdict is reproducible. ``PARTFLOW_HYPOTHESIS=explore`` draws new random examples each run (and keeps
+the failures it finds in ``.hypothesis``), for hunting the edge cases a fixed draw misses."""
+
+import os
 
 import pytest
 from hypothesis import HealthCheck, settings
 
-settings.register_profile("partflow", deadline=None, max_examples=40,
+settings.register_profile("partflow", deadline=None, max_examples=40, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow])
-settings.load_profile("partflow")
+settings.register_profile("explore", deadline=None, max_examples=40, suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("explore" if os.environ.get("PARTFLOW_HYPOTHESIS") == "explore" else "partflow")
 
 
 class Killed(Exception):

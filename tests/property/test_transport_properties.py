@@ -18,10 +18,12 @@ speeds = st.floats(-2.0, 2.0).filter(lambda s: abs(s) > 0.05)
 def test_uniform_paths_leave_where_the_line_meets_the_box(name, x, y, u, v, dt):
     box = Box(0.0, 1.0, 0.0, 1.0)
     transport = ParticleTransport(uniform(u, v), box, name, dt)
-    inside, exits = transport.advance(Cloud.at(np.array([x]), np.array([y]), lambda a, b: 3 * a - b), 400)
-    assert len(inside) == 0 and len(exits.cloud) == 1
-    # time to the first wall: the smallest positive crossing time of x and of y
+    # time to the first wall: the smallest positive crossing time of x and of y; the run goes two steps
+    # past it (a particle that lands exactly on the boundary at the last step has not left yet)
     t_exit = min((1.0 - x) / u if u > 0 else -x / u, (1.0 - y) / v if v > 0 else -y / v)
+    steps = int(np.ceil(t_exit / dt)) + 2
+    inside, exits = transport.advance(Cloud.at(np.array([x]), np.array([y]), lambda a, b: 3 * a - b), steps)
+    assert len(inside) == 0 and len(exits.cloud) == 1
     assert abs(exits.time[0] - t_exit) < 1e-12 * (1 + t_exit / dt)
     left = exits.cloud
     assert abs(left.x[0] - (x + u * t_exit)) < 1e-11 and abs(left.y[0] - (y + v * t_exit)) < 1e-11
