@@ -122,12 +122,15 @@ def _load(checkpoint: Path, spec: CaseSpec) -> tuple[State, object, object]:
 
 
 def _newest_readable(directory: RunDirectory, spec: CaseSpec, args: argparse.Namespace) -> tuple[State, object, object]:
-    """The checkpoint ``--resume`` continues: the newest; when it is corrupt, the previous one under
+    """The checkpoint ``--resume`` continues: the newest; when it is corrupt or missing, the previous one under
     ``--resume-previous``, else a one-line error saying whether the previous one reads whole."""
-    try:
-        return _load(directory.checkpoint, spec)
-    except CorruptCheckpointError as error:
-        newest = f"--resume: {directory.checkpoint} holds no readable {spec.name} run ({error})"
+    if not directory.checkpoint.is_file() and directory.previous.is_file():
+        newest = f"--resume: {directory.checkpoint} is missing"
+    else:
+        try:
+            return _load(directory.checkpoint, spec)
+        except CorruptCheckpointError as error:
+            newest = f"--resume: {directory.checkpoint} holds no readable {spec.name} run ({error})"
     if not directory.previous.is_file():
         raise InvalidArgumentError(f"{newest}; there is no {PREVIOUS} to fall back on")
     try:
@@ -137,9 +140,10 @@ def _newest_readable(directory: RunDirectory, spec: CaseSpec, args: argparse.Nam
     if not args.resume_previous:
         raise InvalidArgumentError(f"{newest}; {directory.previous} (t = {loaded[0].time:.6g}, step "
                                    f"{loaded[0].step}) reads whole: add --resume-previous to continue from it")
-    directory.take_previous()
-    print(f"partflow: {directory.checkpoint.name} is corrupt (kept as {CORRUPT}); continuing from {PREVIOUS} at "
-          f"t = {loaded[0].time:.6g}", file=sys.stderr)
+    kept = directory.take_previous()
+    what = f"is corrupt (kept as {CORRUPT})" if kept else "is missing"
+    print(f"partflow: {directory.checkpoint.name} {what}; continuing from {PREVIOUS} at t = {loaded[0].time:.6g}",
+          file=sys.stderr)
     return loaded
 
 

@@ -60,6 +60,13 @@ def _temporary(target: Path) -> Path:
     return Path(name)
 
 
+def _flush(stream) -> None:
+    """Put an open file's bytes on the disk before it is renamed into place: a rename is atomic for a
+    process killed meanwhile, but after a power loss only data that reached the disk survives."""
+    stream.flush()
+    os.fsync(stream.fileno())
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to ``path`` through a temporary file in the same directory and a rename: a
     reader (or a run killed meanwhile) sees the old file or the new one, never half of one."""
@@ -67,7 +74,9 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
     target.parent.mkdir(parents=True, exist_ok=True)
     temporary = _temporary(target)
     try:
-        temporary.write_bytes(data)
+        with open(temporary, "wb") as stream:
+            stream.write(data)
+            _flush(stream)
         os.replace(temporary, target)
     except BaseException:
         temporary.unlink(missing_ok=True)
@@ -108,6 +117,7 @@ def save_checkpoint(path: str | Path, arrays: dict[str, np.ndarray], meta: dict[
         with open(temporary, "wb") as stream:
             np.savez_compressed(stream, **arrays, **{_META_KEY: np.array(meta_json),
                                                      _CHECKSUM_KEY: np.array(checksum(arrays, meta_json))})
+            _flush(stream)
         if previous is not None and target.is_file():
             _keep_as(target, Path(previous))
         os.replace(temporary, target)

@@ -74,11 +74,15 @@ class RunDirectory:
         for path in self.run_files():
             path.unlink(missing_ok=True)
 
-    def take_previous(self) -> None:
-        """Keep the corrupt newest checkpoint as ``checkpoint_corrupt.npz`` and make the previous one
-        the newest (a copy: ``checkpoint_previous.npz`` stays until the next checkpoint rotates it)."""
-        os.replace(self.checkpoint, self.path / CORRUPT)
+    def take_previous(self) -> bool:
+        """Keep a corrupt newest checkpoint as ``checkpoint_corrupt.npz`` (True; False where there was
+        none) and make the previous one the newest (a copy: ``checkpoint_previous.npz`` stays until the
+        next checkpoint rotates it)."""
+        kept = self.checkpoint.is_file()
+        if kept:
+            os.replace(self.checkpoint, self.path / CORRUPT)
         atomic_write_bytes(self.checkpoint, self.previous.read_bytes())
+        return kept
 
     def cut_series(self, time: float) -> int:
         """Drop the outputs later than ``time`` (files and series entries) and the files of an output

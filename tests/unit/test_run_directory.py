@@ -52,6 +52,22 @@ def test_corrupt_newest_checkpoint_falls_back_to_the_previous_only_when_asked(tm
     assert "checkpoint_previous.npz is unreadable too" in _one_error_line(capsys)
 
 
+def test_a_missing_newest_checkpoint_falls_back_to_the_previous_only_when_asked(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main([*CAVITY, "--out", str(out), "--t-end", "0.3", "--checkpoint-every", "2"]) == 0
+    previous_time = load_checkpoint(out / "checkpoint_previous.npz")[1]["state"]["time"]
+    (out / "checkpoint.npz").unlink()
+    capsys.readouterr()
+    assert main([*CAVITY, "--out", str(out), "--t-end", "0.4", "--resume"]) == 2
+    line = _one_error_line(capsys)
+    assert "checkpoint.npz is missing" in line and "add --resume-previous" in line
+    assert f"t = {previous_time:.6g}" in line
+    assert main([*CAVITY, "--out", str(out), "--t-end", "0.4", "--resume", "--resume-previous"]) == 0
+    assert "checkpoint.npz is missing; continuing from checkpoint_previous.npz" in capsys.readouterr().err
+    assert not (out / "checkpoint_corrupt.npz").exists()
+    assert load_checkpoint(out / "checkpoint.npz")[1]["state"]["time"] == pytest.approx(0.4)
+
+
 def test_checkpoints_by_wall_time_as_well_as_by_steps(monkeypatch, tmp_path):
     saved = []
     save_state = controller.save_state
