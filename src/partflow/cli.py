@@ -45,7 +45,8 @@ def build_parser() -> argparse.ArgumentParser:
     cores = thread_settings.usable_cores()
     parser.add_argument("--threads", metavar="N",
                         help=f"numba threads, 1 to the usable cores ({cores} here); default: "
-                             f"{thread_settings.THREADS_VARIABLE}, else NUMBA_NUM_THREADS, else every usable core")
+                             f"{thread_settings.THREADS_VARIABLE}, else NUMBA_NUM_THREADS, else 1 (the best worst "
+                             "case on a shared machine, reports/threading.md; more for large runs on idle cores)")
     parser.add_argument("--wait-policy", choices=tuple(thread_settings.WAIT_POLICIES),
                         help="how idle OpenMP workers of numba's omp layer wait: passive (sleep at once; the default "
                              "unless OMP_WAIT_POLICY is set), active (spin), libgomp (libgomp's own default: spin a "

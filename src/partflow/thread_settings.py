@@ -2,15 +2,17 @@
 
 Why they matter: on a machine shared with other work, numba's OpenMP workers under libgomp's own
 wait policy (spin for a while after each parallel loop, then sleep) burn the cores the other jobs
-need and are descheduled in turn, so a parallel loop waits for a worker that is not running: the
-issue behind these settings (issue 17) saw ``partflow run cavity --re 100 --mesh 32 --t-end 5`` take
-21-26 s with 2 threads against 2.4-3.5 s with 1 thread or with sleeping (passive) workers. The
-measurement is ``benchmarks/threading_table.py`` (``reports/threading.md``).
+need and are descheduled in turn, so a parallel loop waits for a worker that is not running, and even
+sleeping (passive) workers add a wake-up to every parallel loop. ``benchmarks/threading_table.py``
+measures each configuration idle and beside two busy processes (``reports/threading.md``); the
+defaults are the configuration whose worst case was best there: one thread, passive wait. A large run
+on an idle machine gains from more threads (``--threads N``; the full MPPM steps in
+``reports/benchmarks.md``).
 
 Where each setting comes from, first match wins:
 
 * thread count: ``--threads N``, then :data:`THREADS_VARIABLE` (``PARTFLOW_THREADS``), then numba's
-  own ``NUMBA_NUM_THREADS``, then :func:`default_threads` (every usable core); a count given to
+  own ``NUMBA_NUM_THREADS``, then :func:`default_threads` (one); a count given to
   partflow must lie between 1 and the usable cores (:func:`usable_cores`);
 * wait policy: ``--wait-policy``, then ``OMP_WAIT_POLICY``, then :data:`DEFAULT_WAIT_POLICY`
   (passive: idle workers sleep at once);
@@ -50,9 +52,14 @@ def usable_cores() -> int:
     return os.cpu_count() or 1
 
 
+#: The thread count where none is given: the count whose worst case on a machine shared with other
+#: work was the best measured (``benchmarks/threading_table.py``, ``reports/threading.md``).
+DEFAULT_THREADS = 1
+
+
 def default_threads(cores: int) -> int:
-    """The thread count where none is given: every usable core (``benchmarks/threading_table.py``)."""
-    return cores
+    """:data:`DEFAULT_THREADS`, at most the ``cores`` this process may use."""
+    return min(DEFAULT_THREADS, max(cores, 1))
 
 
 @dataclass(frozen=True)
