@@ -59,6 +59,10 @@ from partflow.validation import check_integer, check_output_directory, check_rea
 SIGNAL_EXIT = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
+#: Time between numbered outputs where neither ``--output-every`` nor a resumed run sets it.
+DEFAULT_OUTPUT_EVERY = 10.0
+
+
 def _add_case(subparsers: argparse._SubParsersAction, spec: CaseSpec) -> None:
     """A sub-command for the registered case ``spec``: its parameters' flags (types, defaults and choices
     from the case and settings dataclasses) and the run-control flags."""
@@ -73,8 +77,9 @@ def _add_case(subparsers: argparse._SubParsersAction, spec: CaseSpec) -> None:
     parser.add_argument("--checkpoint-every", type=int, default=500, help="steps between checkpoints")
     parser.add_argument("--checkpoint-seconds", type=float, default=60.0,
                         help="wall-clock seconds between checkpoints (> 0; default 60)")
-    parser.add_argument("--output-every", type=float, default=10.0,
-                        help="time between VTK/npz outputs (the final state is always written)")
+    parser.add_argument("--output-every", type=float, default=None,
+                        help=f"time between VTK/npz outputs (default {DEFAULT_OUTPUT_EVERY:g}, or the resumed "
+                             "run's own; the final state is always written)")
     parser.add_argument("--resume", action="store_true", help=f"continue from OUT/{CHECKPOINT}; flags given "
                         "with it must match the checkpoint's case and settings")
     parser.add_argument("--resume-previous", action="store_true",
@@ -103,8 +108,9 @@ def _given(args: argparse.Namespace, spec: CaseSpec) -> dict[str, object]:
             if getattr(args, p.flag[2:].replace("-", "_")) is not None}
 
 
-def _load(checkpoint: Path, spec: CaseSpec) -> tuple[State, object, object]:
-    """The state, case and settings in ``checkpoint``; a corrupt file raises :class:`CorruptCheckpointError`."""
+def _load(checkpoint: Path, spec: CaseSpec) -> tuple[State, object, object, float | None]:
+    """The state, case, settings and output interval (None where the checkpoint predates its record) in
+    ``checkpoint``; a corrupt file raises :class:`CorruptCheckpointError`."""
     def unreadable(error: Exception) -> InvalidArgumentError:
         reason = str(error).splitlines()[0] if str(error) else type(error).__name__
         return InvalidArgumentError(f"--resume: {checkpoint} holds no readable {spec.name} run ({reason})")
@@ -116,12 +122,15 @@ def _load(checkpoint: Path, spec: CaseSpec) -> tuple[State, object, object]:
     except (ValueError, KeyError, TypeError) as error:
         raise unreadable(error) from None
     try:
-        return state, spec.case_type(**meta["case"]), settings_from_meta(meta["settings"])
+        every = meta.get("output_every")
+        return (state, spec.case_type(**meta["case"]), settings_from_meta(meta["settings"]),
+                None if every is None else float(every))
     except (ValueError, KeyError, TypeError) as error:
         raise unreadable(error) from None
 
 
-def _newest_readable(directory: RunDirectory, spec: CaseSpec, args: argparse.Namespace) -> tuple[State, object, object]:
+def _newest_readable(directory: RunDirectory, spec: CaseSpec, args: argparse.Namespace
+                     ) -> tuple[State, object, object, float | None]:
     """The checkpoint ``--resume`` continues: the newest; when it is corrupt or missing, the previous one under
     ``--resume-previous``, else a one-line error saying whether the previous one reads whole."""
     if not directory.checkpoint.is_file() and directory.previous.is_file():
@@ -147,10 +156,12 @@ def _newest_readable(directory: RunDirectory, spec: CaseSpec, args: argparse.Nam
     return loaded
 
 
-def _resumed(directory: RunDirectory, spec: CaseSpec, args: argparse.Namespace) -> tuple[Stepper, State, object]:
-    """The stepper, state and case of the run in ``directory``; flags given with ``--resume`` must
-    agree with it, and its steps must come from this code unless ``--continue-with-this-code``."""
-    state, case, settings = _newest_readable(directory, spec, args)
+def _resumed(directory: RunDirectory, spec: CaseSpec, args: argparse.Namespace
+             ) -> tuple[Stepper, State, object, float | None]:
+    """The stepper, state, case and recorded output interval of the run in ``directory``; flags given
+    with ``--resume`` must agree with it, and its steps must come from this code unless
+    ``--continue-with-this-code``."""
+    state, case, settings, output_every = _newest_readable(directory, spec, args)
     saved = spec.flag_values(case, settings)
     differing = [f"{flag} {saved[flag]!r} in the checkpoint, {value!r} given"
                  for flag, value in _given(args, spec).items() if saved[flag] != value]
@@ -162,7 +173,19 @@ def _resumed(directory: RunDirectory, spec: CaseSpec, args: argparse.Namespace) 
         raise InvalidArgumentError(f"--resume: {directory.checkpoint} was computed by other code ({mismatch}); pass "
                                    "--continue-with-this-code to continue it anyway (the code of each stretch of "
                                    "steps is recorded), or start a new run")
-    return Stepper(spec.problem(case), settings), state, case
+    return Stepper(spec.problem(case), settings), state, case, output_every
+
+
+def _output_interval(given: float | None, recorded: float | None) -> float:
+    """``--output-every``: as given, else the resumed run's own, else :data:`DEFAULT_OUTPUT_EVERY`; a
+    resume that changes the run's interval says so in one line."""
+    if given is None:
+        return DEFAULT_OUTPUT_EVERY if recorded is None else recorded
+    every = check_real("--output-every", given, low=0.0, low_open=True)
+    if recorded is not None and every != recorded:
+        print(f"partflow: --output-every {every:g}: the run wrote its outputs every {recorded:g} time units "
+              f"until now, every {every:g} from here on", file=sys.stderr)
+    return every
 
 
 def _fresh(directory: RunDirectory, spec: CaseSpec, args: argparse.Namespace) -> tuple[Stepper, State, object]:
@@ -238,20 +261,22 @@ def _run_case_command(args: argparse.Namespace, spec: CaseSpec) -> int:
         t_end = check_real("--t-end", args.t_end, low=0.0, low_open=True)
         every = check_integer("--checkpoint-every", args.checkpoint_every, minimum=1)
         seconds = check_real("--checkpoint-seconds", args.checkpoint_seconds, low=0.0, low_open=True)
-        output_every = check_real("--output-every", args.output_every, low=0.0, low_open=True)
+        if args.output_every is not None:
+            check_real("--output-every", args.output_every, low=0.0, low_open=True)
         if args.resume and args.overwrite:
             raise InvalidArgumentError("--resume and --overwrite exclude each other")
         if args.resume_previous and not args.resume:
             raise InvalidArgumentError("--resume-previous goes with --resume")
         directory = RunDirectory(out)
         if args.resume:
-            stepper, state, case = _resumed(directory, spec, args)
+            stepper, state, case, recorded = _resumed(directory, spec, args)
             if not _check_end(args, state, t_end, out):
                 return 0
         else:
-            stepper, state, case = _fresh(directory, spec, args)
+            (stepper, state, case), recorded = _fresh(directory, spec, args), None
+        output_every = _output_interval(args.output_every, recorded)
         out.mkdir(parents=True, exist_ok=True)
-        output_meta = {"case": asdict(case)}
+        output_meta = {"case": asdict(case), "output_every": output_every}
         index = [directory.cut_series(state.time)]
         next_time = [(np.floor(state.time / output_every * (1 + 1e-12)) + 1) * output_every]
 

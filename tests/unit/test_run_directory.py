@@ -190,3 +190,16 @@ def test_every_npz_carries_case_settings_version_and_provenance(tmp_path):
         assert meta["written_by"]["partflow"] == __version__ and meta["written_by"]["revision"], name
         assert isinstance(meta["provenance"], list), name
     assert load_checkpoint(out / "fields_0001.npz")[1]["provenance"][0]["partflow"] == __version__
+
+
+def test_resume_keeps_the_runs_output_interval_unless_told_and_says_so(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main([*CAVITY, "--out", str(out), "--t-end", "0.04", "--output-every", "0.02"]) == 0
+    assert load_checkpoint(out / "checkpoint.npz")[1]["output_every"] == 0.02
+    capsys.readouterr()
+    assert main([*CAVITY, "--out", str(out), "--t-end", "0.08", "--resume"]) == 0
+    assert "--output-every" not in capsys.readouterr().err
+    assert load_checkpoint(out / "checkpoint.npz")[1]["output_every"] == 0.02
+    assert main([*CAVITY, "--out", str(out), "--t-end", "0.1", "--resume", "--output-every", "0.05"]) == 0
+    err = capsys.readouterr().err
+    assert "--output-every 0.05: the run wrote its outputs every 0.02 time units until now" in err
