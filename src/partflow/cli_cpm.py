@@ -23,6 +23,8 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +36,7 @@ from partflow.cases.cpm_water_hammer import head_rise_and_period
 from partflow.cli_common import print_error
 from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
 from partflow.exact.isothermal import STATE_LIMIT, isothermal_riemann
+from partflow.progress import reporting
 from partflow.systems.characteristic import LinearAcousticSystem
 from partflow.validation import check_integer, check_memory, check_output_directory, check_real
 
@@ -169,10 +172,25 @@ def _check_flags(args: argparse.Namespace, default_size: int) -> None:
                 f"limit is {MAX_TIME_STEPS:.0e} (shorten --t-end or use a smaller --size/--cells)")
 
 
-def _announce(args: argparse.Namespace, method: str, size: int) -> None:
-    """One progress line on stderr before a run (a long run says what it is doing)."""
+@contextmanager
+def _announced(args: argparse.Namespace, method: str, size: int) -> Iterator[None]:
+    """One line on stderr before a run says what it is doing; on a terminal a bar then follows the
+    run's time as the solvers report it (:mod:`partflow.progress`)."""
+    from tqdm import tqdm
+
     unit = "particles per family" if method == "cpm" else "cells"
     print(f"partflow: {args.command_name} {method}: {size} {unit} ...", file=sys.stderr, flush=True)
+    bar = tqdm(total=None, desc=f"{args.command_name} {method}", file=sys.stderr, disable=None, mininterval=0.5,
+               bar_format="{desc}: t = {n:.4g} [{elapsed}]")
+
+    def reached(time: float) -> None:
+        bar.update(max(time - bar.n, 0.0))
+
+    try:
+        with reporting(reached):
+            yield
+    finally:
+        bar.close()
 
 
 def _report(results: list[CaseResult]) -> None:
@@ -231,8 +249,8 @@ def _run_profile_case(args: argparse.Namespace, name: str, runner, *, default_si
     args.out.mkdir(parents=True, exist_ok=True)
     results = []
     for m in _methods(args):
-        _announce(args, m, _size(args, m, default_size))
-        results.append(runner(m, _size(args, m, default_size)))
+        with _announced(args, m, _size(args, m, default_size)):
+            results.append(runner(m, _size(args, m, default_size)))
     _report(results)
     plot_profiles(results, args.out / f"{name}_profile.png", title=title,
                   **({"labels": labels} if labels is not None else {}))
@@ -275,8 +293,8 @@ def run_valve_command(args: argparse.Namespace) -> int:
                    "t_end": args.t_end, "sample_interval": SAMPLE_INTERVAL}
         results = []
         for m in _methods(args):
-            _announce(args, m, _size(args, m, 21))
-            results.append(run_valve(m, _size(args, m, 21), **options))
+            with _announced(args, m, _size(args, m, 21)):
+                results.append(run_valve(m, _size(args, m, 21), **options))
         _report(results)
         for r in results:
             rise, period = head_rise_and_period(r.x, r.solution[0], args.v0, args.t0)

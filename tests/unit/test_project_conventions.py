@@ -129,5 +129,5 @@ def test_docstrings_name_hwangs_slides_not_the_seed_file():
     offenders = [f"{path.relative_to(ROOT)}:{number}"
                  for path in sorted((ROOT / "src" / "partflow").rglob("*.py"))
                  for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
-                 if re.search(r"\bseed(?:'s)? slides?\b", line)]
+                 if re.search(r"\bseed(?:'s)? slides?\b|\b[Ss]eed [\"'][A-Z]", line)]
     assert not offenders, offenders

@@ -1,6 +1,6 @@
 """Shock-interaction cases of the isothermal system for CPM, UD and Van Leer against exact solutions.
 
-Seed "Shock Particle (1)" and "Particle Trajectory": two shocks that collide head-on, a shock that
+Hwang's slide "Shock Particle (1)" and "Particle Trajectory": two shocks that collide head-on, a shock that
 overtakes another, and a shock that reflects at a closed end (``v = 0``) or at a reservoir
 (``h = 0``). Every initial jump lies on a shock curve (:func:`~partflow.exact.isothermal_shock_partner`),
 so that it emits exactly one shock; the exact solutions are in :mod:`partflow.exact.interactions`.

@@ -116,7 +116,7 @@ SHOCK_TUBES = {"tube1": (2.0, 0.0, 1.0, 0.0), "tube2": (1.0, 0.0, 1.0, -1.0), "t
 def run_shock_tube(name: str, method: str, size: int, *, t_end: float = 0.25, samples: int = 20_000,
                    record: int = 0, states: tuple[float, float, float, float] | None = None,
                    ramp: bool = False, ramp_width: float | None = None) -> CaseResult:
-    """Seed "Shock Tube Problem (1)-(3)": ``(h_L, v_L | h_R, v_R)`` at ``x = 0.5`` on ``[0, 1]``,
+    """Hwang's slide "Shock Tube Problem (1)-(3)": ``(h_L, v_L | h_R, v_R)`` at ``x = 0.5`` on ``[0, 1]``,
     free (transmissive) ends, isothermal system without friction, compared at ``t_end`` (before
     any wave reaches an end) with the exact Riemann solution. CPM: ``size`` uniform particles per
     family (:func:`run_system_case`); the initial jump is split with the Riemann middle state, or,

@@ -45,7 +45,7 @@ def valve_ghost(velocity: Callable[[float], float]) -> Callable[[np.ndarray, flo
 def run_valve(method: str, size: int, *, v0: float = 1e-3, closure_time: float = 0.0, t0: float = 0.1,
               system: str = "linear", t_end: float = 12.0, sample_interval: float = 2e-3,
               record: int = 0) -> CaseResult:
-    """Seed "Sudden Valve Closure" / "Valve Closure Over Finite Time" on ``[0, 1]`` without friction:
+    """Hwang's slide "Sudden Valve Closure" / "Valve Closure Over Finite Time" on ``[0, 1]`` without friction:
     ``h(x, 0) = 0``, ``v(x, 0) = v0``; reservoir ``h(0, t) = 0``; valve ``v(1, t)`` from
     :func:`valve_closure` (sudden at ``t0`` if ``closure_time = 0``, else the cosine law).
     ``system``: ``"linear"`` (linear water hammer) or ``"isothermal"`` (the seed's system).
@@ -158,7 +158,7 @@ def _run_two_reservoirs(case: str, method: str, size: int, *, friction: float, i
 
 def run_forced(method: str, size: int, *, h0: float = 1.0, friction: float = 1.0, amplitude: float = 0.1,
                omega: float = math.pi, t_end: float = 30.0, record: int = 0, samples: int = 4000) -> CaseResult:
-    """Seed "Periodic Forcing": linear water hammer with friction, ``h(x, 0) = h0 (1 - x)``,
+    """Hwang's slide "Periodic Forcing": linear water hammer with friction, ``h(x, 0) = h0 (1 - x)``,
     ``v(x, 0) = v0 = h0/lambda`` (the steady state), ``h(0, t) = h0 + a0 sin(omega t)``, ``h(1, t) = 0``.
     Compared at ``t_end`` (transients decayed as ``e^{-lambda t/2}``) with :func:`forced_response`;
     L1 of ``h`` and ``v`` over ``[0, 1]``. CPM: ``size`` particles per family, ``add_spacing = 1/(size-1)``,
@@ -172,7 +172,7 @@ def run_forced(method: str, size: int, *, h0: float = 1.0, friction: float = 1.0
 
 def run_startup(method: str, size: int, *, h0: float = 1.0, friction: float = 1.0, t0: float = 0.1,
                 t_end: float = 30.0, record: int = 0, samples: int = 4000) -> CaseResult:
-    """Seed "Start-up and Evolution to Steady State": ``h(x, 0) = h0``, ``v = 0``; ``h(0, t) = h0``;
+    """Hwang's slide "Start-up and Evolution to Steady State": ``h(x, 0) = h0``, ``v = 0``; ``h(0, t) = h0``;
     ``h(1, t) = h0`` for ``t < t0`` and 0 after; linear water hammer with friction ``lambda``, compared at
     ``t_end`` with the steady state ``h = h0 (1 - x)``, ``v = h0/lambda`` (transient ~ ``e^{-lambda t/2}``)."""
     t0 = check_real("t0", t0, low=0.0, low_open=True)

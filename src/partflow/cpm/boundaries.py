@@ -59,7 +59,7 @@ def constant_head(head: float) -> HeadBoundary:
 
 
 def periodic_head(mean: float, amplitude: float, omega: float) -> HeadBoundary:
-    """Seed "Periodic Forcing": ``h(0, t) = h0 + a0 sin(omega t)``."""
+    """Hwang's slide "Periodic Forcing": ``h(0, t) = h0 + a0 sin(omega t)``."""
     h0 = check_real("mean", mean)
     a0 = check_real("amplitude", amplitude)
     w = check_real("omega", omega, low=0.0)
@@ -72,7 +72,7 @@ def closed_end() -> VelocityBoundary:
 
 
 def valve_closure(v0: float, t0: float = 0.0, closure_time: float = 0.0) -> VelocityBoundary:
-    """Seed "Sudden Valve Closure" (``closure_time = 0``: ``v = v0`` for ``t < t0``, 0 after) and
+    """Hwang's slide "Sudden Valve Closure" (``closure_time = 0``: ``v = v0`` for ``t < t0``, 0 after) and
     "Valve Closure Over Finite Time": ``v = v0/2 [1 + cos(pi (t - t0)/t_c)]`` for
     ``t0 < t < t0 + t_c``, 0 after."""
     v0 = check_real("v0", v0)

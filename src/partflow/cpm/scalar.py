@@ -25,6 +25,7 @@ from partflow.cpm.impl import scalar_kernels as kernels
 from partflow.cpm.impl.interpolation import integrate_nodes, interpolate_nodes
 from partflow.cpm.stats import CPMStats
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
+from partflow.progress import report
 from partflow.systems.scalar import ScalarLaw
 from partflow.validation import check_choice, check_finite_array, check_inside, check_integer, check_real
 
@@ -157,6 +158,7 @@ class ScalarCPM:
                 self.boundary == "periodic", self.x_left, self.x_right, self.inflow_left,
                 self.inflow_right, self._counters, max_steps)
             self.n, self.time = int(n), float(t)
+            report(self.time)
             if status == kernels.STATUS_FULL:
                 self._grow()
                 continue

@@ -47,6 +47,7 @@ from partflow.cpm.system_shocks import ShockParticle, ShockParticleMixin
 from partflow.cpm.system_walls import WallMixin
 from partflow.cpm.waves import riemann_waves
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
+from partflow.progress import report
 from partflow.systems.characteristic import CharacteristicSystem, WaterHammerSystem
 from partflow.validation import check_finite_array, check_inside, check_integer, check_real
 
@@ -322,6 +323,7 @@ class SystemCPM(ShockParticleMixin, EventMixin, WallMixin, ManagementMixin):
                 self.time = max(self.time, t_end)
                 return
             self._step(self._time_step(t_end))
+            report(self.time)
         raise SimulationBlowUpError(f"max_steps = {max_steps} reached at t = {self.time:g}",
                                     step=self.stats.steps, time=self.time)
 

@@ -12,7 +12,7 @@ class ManagementMixin:
     """Additions, merges and the conserved integrals of :class:`~partflow.cpm.system_cpm.SystemCPM`."""
 
     def _manage(self) -> None:
-        """Seed "Particle Management": a particle at the midpoint of every gap of a family's chain wider
+        """Hwang's slide "Particle Management": a particle at the midpoint of every gap of a family's chain wider
         than ``add_spacing`` (value: the mean of the facing node values, so a gap next to a shock or
         between two waves fills with the state there), and merges of neighbours closer than
         ``merge_spacing`` whose values differ by at most ``merge_jump`` (never across a shock, never a

@@ -14,7 +14,7 @@ class WallMixin:
     """Wall methods of :class:`~partflow.cpm.system_cpm.SystemCPM`."""
 
     def _outgoing_at_wall(self, at_left: bool) -> float:
-        """Seed "Boundary Condition": the outgoing invariant interpolated at the wall between the
+        """Hwang's slide "Boundary Condition": the outgoing invariant interpolated at the wall between the
         last particle inside and the first one that has left."""
         k = 1 - self._incoming_family(at_left) if self.system.families == 2 else 0
         cx, cl, cr = self._chain(k, self.x, self.w, self._shock_x(), walls=False)

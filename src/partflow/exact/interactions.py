@@ -1,6 +1,6 @@
 """Exact solutions of isothermal shock interactions (front tracking's test cases for the seed's CPM).
 
-Seed "Governing Equations (2)" with ``lambda = 0`` and "Shock Particle (1)". Each initial jump is
+Hwang's slide "Governing Equations (2)" with ``lambda = 0`` and "Shock Particle (1)". Each initial jump is
 chosen on a shock curve (:func:`~partflow.exact.isothermal.isothermal_shock_partner`), so that it
 emits exactly one shock. Until the shocks meet (or one reaches a wall) the solution is piecewise
 constant; at the event point ``(x_e, t_e)`` the two states that remain on either side (the outer

@@ -1,6 +1,6 @@
 """Exact Riemann solver of the isothermal system in the seed's variables.
 
-Seed "Governing Equations (2)" with ``lambda = 0``: ``h_t + v h_x + v_x = 0``,
+Hwang's slide "Governing Equations (2)" with ``lambda = 0``: ``h_t + v h_x + v_x = 0``,
 ``v_t + v v_x + h_x = 0``; conservation form (Hwang's slide "Shock Particle (1)")
 ``U = (e^h, e^h v)``, ``F = (e^h v, e^h v^2 + e^h)`` (isothermal gas, ``rho = e^h``, sound speed 1).
 Across a 1-wave ``h + v`` is constant (rarefaction) or ``v_L - v_* = 2 sinh((h_* - h_L)/2)``

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from partflow.errors import InvalidArgumentError, SimulationBlowUpError
+from partflow.progress import report
 from partflow.systems.characteristic import CharacteristicSystem
 from partflow.systems.scalar import ScalarLaw
 from partflow.validation import check_choice, check_finite_array, check_integer, check_real
@@ -186,6 +187,7 @@ def solve_fv(law: FVLaw, initial: Callable[[np.ndarray], np.ndarray], *, x_left:
             u = 0.5 * (u + stage + dt * rate(stage, t + dt))
         t += dt
         steps += 1
+        report(t)
         if not np.all(np.isfinite(u)):
             raise SimulationBlowUpError(f"non-finite cell average at t = {t:g}", step=steps, time=t)
         if probe is not None:

@@ -138,7 +138,7 @@ class WaterHammerSystem(CharacteristicSystem):
 
 
 class IsothermalSystem(WaterHammerSystem):
-    """Seed "Governing Equations (2)": ``h_t + v h_x + v_x = 0``, ``v_t + v v_x + h_x = -lambda v``;
+    """Hwang's slide "Governing Equations (2)": ``h_t + v h_x + v_x = 0``, ``v_t + v v_x + h_x = -lambda v``;
     speeds ``v -+ 1``; ``U = (e^h, e^h v)``, ``F = (e^h v, e^h v^2 + e^h)``, ``S = (0, -lambda e^h v)``."""
 
     name = "isothermal"
