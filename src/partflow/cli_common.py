@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from typing import NoReturn
 
+from partflow.errors import PartflowError, SimulationBlowUpError
 from partflow.thread_settings import OPTIONS as GLOBAL_OPTIONS
 
 ERROR_PREFIX = "partflow: error:"
@@ -19,6 +21,19 @@ ERROR_PREFIX = "partflow: error:"
 def print_error(message: str) -> None:
     """Write ``message`` to stderr as one error line under :data:`ERROR_PREFIX`."""
     print(f"{ERROR_PREFIX} {message}", file=sys.stderr)
+
+
+def exit_status(run: Callable[[], int]) -> int:
+    """``run()``'s exit status; a blow-up is one error line and status 3, any other partflow error one
+    line and status 2."""
+    try:
+        return run()
+    except SimulationBlowUpError as error:
+        print_error(f"blow-up at step {error.step}, t = {error.time:g}: {error}")
+        return 3
+    except PartflowError as error:
+        print_error(str(error))
+        return 2
 
 
 class Parser(argparse.ArgumentParser):

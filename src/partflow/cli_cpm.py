@@ -33,8 +33,8 @@ from partflow.cases.cpm_interactions import INTERACTION_CASES
 from partflow.cases.cpm_scalar import METHODS, SCALAR_CASES, CaseResult
 from partflow.cases.cpm_systems import SHOCK_TUBES
 from partflow.cases.cpm_water_hammer import head_rise_and_period
-from partflow.cli_common import print_error
-from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
+from partflow.cli_common import exit_status
+from partflow.errors import InvalidArgumentError
 from partflow.exact.isothermal import STATE_LIMIT, isothermal_riemann
 from partflow.progress import reporting
 from partflow.systems.characteristic import LinearAcousticSystem
@@ -220,16 +220,12 @@ def _save(out: Path, stem: str, results: list[CaseResult], args: argparse.Namesp
 
 def _guarded(run, args: argparse.Namespace | None = None, default_size: int = 0) -> int:
     """``run()`` after :func:`_check_flags` (where ``args`` is given); errors as one line on stderr."""
-    try:
+    def checked() -> int:
         if args is not None:
             _check_flags(args, default_size)
         return run()
-    except SimulationBlowUpError as error:
-        print_error(f"blow-up at step {error.step}, t = {error.time:g}: {error}")
-        return 3
-    except PartflowError as error:
-        print_error(str(error))
-        return 2
+
+    return exit_status(checked)
 
 
 def run_burgers_command(args: argparse.Namespace) -> int:

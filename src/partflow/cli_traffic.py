@@ -21,8 +21,8 @@ import numpy as np
 
 from partflow import __version__
 from partflow.cases.cpm_scalar import METHODS
-from partflow.cli_common import print_error
-from partflow.errors import InvalidArgumentError, PartflowError, SimulationBlowUpError
+from partflow.cli_common import exit_status
+from partflow.errors import InvalidArgumentError
 from partflow.validation import check_integer, check_output_directory, check_real
 
 CASES = ("sine", "light", "red", "diverge", "merge")
@@ -44,14 +44,7 @@ def add_traffic_commands(subparsers: argparse._SubParsersAction) -> None:
 
 def run_traffic_command(args: argparse.Namespace) -> int:
     """Run one traffic case with the chosen methods; write the npz and the figures into ``args.out``."""
-    try:
-        return _run(args)
-    except SimulationBlowUpError as error:
-        print_error(f"blow-up at step {error.step}, t = {error.time:g}: {error}")
-        return 3
-    except PartflowError as error:
-        print_error(str(error))
-        return 2
+    return exit_status(lambda: _run(args))
 
 
 def _run(args: argparse.Namespace) -> int:
